@@ -1,0 +1,30 @@
+"""Setup of the rki_sim_bridge ament_python package."""
+from glob import glob
+
+from setuptools import find_packages, setup
+
+package_name = 'rki_sim_bridge'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    package_data={package_name: ['worlds/*.yaml']},
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml', 'README.md']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
+        ('share/' + package_name + '/launch', glob('launch/*.yaml')),
+    ],
+    install_requires=['setuptools'],
+    zip_safe=True,
+    maintainer='rki developers',
+    maintainer_email='rki@example.org',
+    description='Simulators for the rki robots, the node launcher, bag tools and data importers.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'rki_launch = rki_sim_bridge.launcher:main',
+        ],
+    },
+)
