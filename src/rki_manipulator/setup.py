@@ -23,6 +23,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'ik_node = rki_manipulator.nodes.ik_node:main',
         ],
     },
 )

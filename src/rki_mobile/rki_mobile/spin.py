@@ -1,4 +1,4 @@
-"""Start-up and spinning of one rki_mobile node (shared by every ``*_node`` entry point).
+"""Start-up and spinning of one node (shared by every ``*_node`` entry point).
 
 Each package carries its own copy of this small module so that it stands
 alone; keep the copies in rki_mobile, rki_manipulator and rki_sim_bridge alike.
