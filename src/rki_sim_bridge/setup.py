@@ -25,6 +25,7 @@ setup(
     entry_points={
         'console_scripts': [
             'rki_launch = rki_sim_bridge.launcher:main',
+            'mobile_sim_node = rki_sim_bridge.nodes.mobile_sim_node:main',
         ],
     },
 )

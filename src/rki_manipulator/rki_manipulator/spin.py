@@ -9,6 +9,7 @@ import sys
 from typing import Callable
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
@@ -38,6 +39,9 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         code = int(getattr(node, "exit_code", None) or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RCLError:
+        if rclpy.ok():  # a real failure, not a callback cut short by shutdown
+            raise
     except ValueError as exc:  # invalid parameters or files: say so, exit non-zero
         print(f"[FATAL] {exc}", file=sys.stderr)
         code = 2

@@ -1,0 +1,105 @@
+"""ROS parameters of the mobile simulator, generated from the core's config dataclasses.
+
+Every field of ``SimConfig`` and of its sub-configurations becomes one
+parameter (``seed``, ``laser.noise_std``, ``drive.wheel_radius`` ...), with the
+dataclass default and, as description, the field's line of the dataclass
+docstring (meaning and unit). The dataclasses validate the values, so a wrong
+value stops start-up with the dataclass's message, which names the field and
+the valid range.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+from typing import Any
+
+from rcl_interfaces.msg import ParameterDescriptor
+from rclpy.node import Node
+
+from rki_sim_bridge.core.errors import InvalidConfig
+from rki_sim_bridge.core.sim import SimConfig
+
+
+def field_docs(cls: type) -> dict[str, str]:
+    """Return {field: description} from the ``Attributes:`` section of a dataclass docstring."""
+    doc = cls.__doc__ or ""
+    out: dict[str, str] = {}
+    section = doc.split("Attributes:", 1)[1] if "Attributes:" in doc else ""
+    current = None
+    for line in section.splitlines():
+        m = re.match(r"^\s{4,8}([a-z_][a-z0-9_]*): (.*)$", line)
+        if m:
+            current = m.group(1)
+            out[current] = m.group(2).strip()
+        elif current and line.strip():
+            out[current] += " " + line.strip()
+    return out
+
+
+def _leaves(cls: type, prefix: str = "") -> list[tuple[str, Any, str, type]]:
+    """(name, default, description, type) of every scalar field, sub-configs flattened."""
+    docs = field_docs(cls)
+    rows = []
+    instance = cls()
+    for f in dataclasses.fields(cls):
+        value = getattr(instance, f.name)
+        if dataclasses.is_dataclass(value):
+            rows += _leaves(type(value), f"{prefix}{f.name}.")
+        else:
+            rows.append((prefix + f.name, value, docs.get(f.name, ""), type(value)))
+    return rows
+
+
+def declare_sim_config(node: Node) -> SimConfig:
+    """Declare every simulator parameter on ``node`` and build the validated SimConfig.
+
+    Raises:
+        ValueError: A value is of the wrong type or outside what the core accepts.
+    """
+    values: dict[str, Any] = {}
+    for name, default, description, kind in _leaves(SimConfig):
+        desc = ParameterDescriptor(description=description, read_only=True, dynamic_typing=True)
+        raw = node.declare_parameter(name, _ros_value(default), desc).value
+        values[name] = _cast(name, raw, kind)
+    return _build(SimConfig, values, "")
+
+
+def _ros_value(v: Any) -> Any:
+    if isinstance(v, float) and math.isinf(v):
+        return v  # rclpy carries inf in a double parameter
+    return v
+
+
+def _cast(name: str, raw: Any, kind: type) -> Any:
+    try:
+        if kind is bool:
+            if not isinstance(raw, bool):
+                raise TypeError
+            return raw
+        if kind is int:
+            if isinstance(raw, bool) or (isinstance(raw, float) and not raw.is_integer()):
+                raise TypeError
+            return int(raw)
+        if kind is float:
+            if isinstance(raw, bool):
+                raise TypeError
+            return float(raw)
+        return raw
+    except (TypeError, ValueError):
+        raise ValueError(f"parameter '{name}' = {raw!r} must be of type {kind.__name__}") from None
+
+
+def _build(cls: type, values: dict[str, Any], prefix: str) -> Any:
+    kwargs = {}
+    instance = cls()
+    for f in dataclasses.fields(cls):
+        value = getattr(instance, f.name)
+        if dataclasses.is_dataclass(value):
+            kwargs[f.name] = _build(type(value), values, f"{prefix}{f.name}.")
+        else:
+            kwargs[f.name] = values[prefix + f.name]
+    try:
+        return cls(**kwargs)
+    except InvalidConfig as exc:
+        raise ValueError(f"invalid simulator parameter ({prefix or 'top level'}): {exc}") from exc

@@ -1,0 +1,53 @@
+"""Start-up and spinning of one node (shared by every ``*_node`` entry point).
+
+Each package carries its own copy of this small module so that it stands
+alone; keep the copies in rki_mobile, rki_manipulator and rki_sim_bridge alike.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Callable
+
+import rclpy
+from rclpy._rclpy_pybind11 import RCLError
+from rclpy.executors import ExternalShutdownException
+from rclpy.experimental import EventsExecutor
+from rclpy.node import Node
+
+
+def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
+    """Create the node, spin it on the EventsExecutor until shutdown, clean up.
+
+    The loop of ``spin_once`` (rather than ``spin``) returns on SIGINT/SIGTERM,
+    which ``EventsExecutor.spin`` does not. A node that sets an integer
+    attribute ``exit_code`` ends the loop and that code is returned (a
+    one-shot client, for example). A configuration error raised by the node's
+    constructor is logged and returns 2.
+
+    Returns:
+        The process exit code.
+    """
+    rclpy.init(args=args if args is not None else sys.argv)
+    node = None
+    executor = EventsExecutor()
+    code = 0
+    try:
+        node = factory()
+        executor.add_node(node)
+        while rclpy.ok() and getattr(node, "exit_code", None) is None:
+            executor.spin_once(timeout_sec=0.1)
+        code = int(getattr(node, "exit_code", None) or 0)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except RCLError:
+        if rclpy.ok():  # a real failure, not a callback cut short by shutdown
+            raise
+    except ValueError as exc:  # invalid parameters or files: say so, exit non-zero
+        print(f"[FATAL] {exc}", file=sys.stderr)
+        code = 2
+    finally:
+        if node is not None:
+            node.destroy_node()
+        executor.shutdown()
+        rclpy.try_shutdown()
+    return code
