@@ -167,6 +167,7 @@ def test_config_yaml_matches_the_declared_parameters(rclpy_context):
     declared = {n for n in node._parameters if n not in ("use_sim_time", "start_type_description_service")}
     node.destroy_node()
     assert keys == declared
-    readme = (pkg / "README.md").read_text()
-    missing = [k for k in declared if f"`{k}`" not in readme]
-    assert not missing, f"README.md does not document {missing}"
+    from rki_sim_bridge.sim_params import config_yaml, markdown_table
+    assert config.read_text() == config_yaml(), "regenerate: python -m rki_sim_bridge.sim_params yaml"
+    assert markdown_table() in (pkg / "README.md").read_text(), \
+        "regenerate the README table: python -m rki_sim_bridge.sim_params markdown"
