@@ -24,6 +24,8 @@ setup(
     entry_points={
         'console_scripts': [
             'ik_node = rki_manipulator.nodes.ik_node:main',
+            'trajectory_node = rki_manipulator.nodes.trajectory_node:main',
+            'axis_control_node = rki_manipulator.nodes.axis_control_node:main',
         ],
     },
 )

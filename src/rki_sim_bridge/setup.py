@@ -26,6 +26,7 @@ setup(
         'console_scripts': [
             'rki_launch = rki_sim_bridge.launcher:main',
             'mobile_sim_node = rki_sim_bridge.nodes.mobile_sim_node:main',
+            'arm_sim_node = rki_sim_bridge.nodes.arm_sim_node:main',
         ],
     },
 )

@@ -62,3 +62,55 @@ def matrix_to_pose(t: np.ndarray) -> Pose:
     pose.position.x, pose.position.y, pose.position.z = (float(v) for v in np.asarray(t)[:3, 3])
     pose.orientation.x, pose.orientation.y, pose.orientation.z, pose.orientation.w = (float(v) for v in (x, y, z, w))
     return pose
+
+
+def trajectory_to_msg(traj, joint_names: list[str], frame_id: str):
+    """Return trajectory_msgs/JointTrajectory of a core JointTrajectory (header.stamp 0: start on receipt)."""
+    from builtin_interfaces.msg import Duration
+    from trajectory_msgs.msg import JointTrajectory as JointTrajectoryMsg, JointTrajectoryPoint
+
+    msg = JointTrajectoryMsg()
+    msg.header.frame_id = frame_id
+    msg.joint_names = list(joint_names)
+    points = []
+    for k in range(traj.t.shape[0]):
+        ns = int(round(float(traj.t[k]) * 1e9))
+        points.append(JointTrajectoryPoint(positions=traj.q[k].tolist(), velocities=traj.qd[k].tolist(),
+                                           accelerations=traj.qdd[k].tolist(),
+                                           time_from_start=Duration(sec=ns // 1_000_000_000,
+                                                                    nanosec=ns % 1_000_000_000)))
+    msg.points = points
+    return msg
+
+
+def trajectory_from_msg(msg, robot):
+    """Return the core JointTrajectory of a trajectory_msgs/JointTrajectory.
+
+    The points must be equally spaced in time, start at 0 and carry positions,
+    velocities and accelerations for the robot's joints in its order.
+
+    Raises:
+        InvalidInput: Wrong joints, missing fields, uneven spacing, or values the
+            trajectory's own validation refuses (limits, jumps, NaN).
+    """
+    from rki_manipulator.core.trajectory import JointTrajectory
+
+    names = [j.name for j in robot.joints]
+    if list(msg.joint_names) != names:
+        raise InvalidInput(f"trajectory joints {list(msg.joint_names)} are not the robot's {names}")
+    if len(msg.points) < 2:
+        raise InvalidInput(f"trajectory has {len(msg.points)} points; at least 2 are needed")
+    n = len(names)
+    t = np.array([p.time_from_start.sec + p.time_from_start.nanosec * 1e-9 for p in msg.points])
+    for k, p in enumerate(msg.points):
+        if len(p.positions) != n or len(p.velocities) != n or len(p.accelerations) != n:
+            raise InvalidInput(f"trajectory point {k}: positions, velocities and accelerations need {n} values each")
+    dt = float(t[1] - t[0])
+    if abs(t[0]) > 1e-9 or dt <= 0.0 or np.max(np.abs(np.diff(t) - dt)) > 1e-6:
+        raise InvalidInput("trajectory points must start at 0 and be equally spaced in time")
+    q = np.array([p.positions for p in msg.points], dtype=float)
+    qd = np.array([p.velocities for p in msg.points], dtype=float)
+    qdd = np.array([p.accelerations for p in msg.points], dtype=float)
+    traj = JointTrajectory(dt, t, q, qd, qdd)
+    traj.validate(robot)
+    return traj

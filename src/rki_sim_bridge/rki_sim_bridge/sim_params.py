@@ -49,19 +49,43 @@ def field_docs(cls: type) -> dict[str, str]:
     return out
 
 
-def _leaves(cls: type, prefix: str = "") -> list[tuple[str, Any, str, type]]:
-    """(name, default, description, type) of every scalar field, sub-configs flattened."""
+SCALARS = (bool, int, float, str)
+
+
+def _leaves(cls: type, prefix: str = "", defaults: dict[str, Any] | None = None) -> list[tuple[str, Any, str, type]]:
+    """(name, default, description, type) of every scalar field, sub-configs flattened.
+
+    Fields that are neither scalars nor dataclasses (tuples, optional arrays)
+    are not exposed and keep the core's default.
+    """
+    defaults = NODE_DEFAULTS if defaults is None else defaults
     docs = field_docs(cls)
     rows = []
     instance = cls()
     for f in dataclasses.fields(cls):
         value = getattr(instance, f.name)
         if dataclasses.is_dataclass(value):
-            rows += _leaves(type(value), f"{prefix}{f.name}.")
-        else:
+            rows += _leaves(type(value), f"{prefix}{f.name}.", defaults)
+        elif isinstance(value, SCALARS):
             name = prefix + f.name
-            rows.append((name, NODE_DEFAULTS.get(name, value), docs.get(f.name, ""), type(value)))
+            rows.append((name, defaults.get(name, value), docs.get(f.name, ""), type(value)))
     return rows
+
+
+def declare_dataclass(node: Node, cls: type, prefix: str = "", defaults: dict[str, Any] | None = None) -> Any:
+    """Declare a parameter per scalar field of dataclass ``cls`` and return the validated instance.
+
+    Raises:
+        ValueError: A value of the wrong type, or one the dataclass rejects.
+    """
+    values: dict[str, Any] = {}
+    for name, default, description, kind in _leaves(cls, prefix, defaults or {}):
+        desc = ParameterDescriptor(description=description, read_only=True, dynamic_typing=True)
+        values[name[len(prefix):]] = _cast(name, node.declare_parameter(name, default, desc).value, kind)
+    try:
+        return cls(**values)
+    except (InvalidConfig, ValueError) as exc:
+        raise ValueError(f"invalid parameter for {cls.__name__}: {exc}") from exc
 
 
 def declare_sim_config(node: Node) -> SimConfig:
@@ -110,7 +134,7 @@ def _build(cls: type, values: dict[str, Any], prefix: str) -> Any:
         value = getattr(instance, f.name)
         if dataclasses.is_dataclass(value):
             kwargs[f.name] = _build(type(value), values, f"{prefix}{f.name}.")
-        else:
+        elif prefix + f.name in values:
             kwargs[f.name] = values[prefix + f.name]
     try:
         return cls(**kwargs)
