@@ -24,6 +24,8 @@ setup(
     entry_points={
         'console_scripts': [
             'topology_node = rki_mobile.nodes.topology_node:main',
+            'odometry_node = rki_mobile.nodes.odometry_node:main',
+            'fusion_node = rki_mobile.nodes.fusion_node:main',
             'route_client_node = rki_mobile.nodes.route_client_node:main',
         ],
     },
