@@ -212,3 +212,29 @@ def test_invalid_config_and_covariance_rejected():
         OdometryConfig(integration="euler")
     with pytest.raises(NotPositiveDefinite, match="covariance"):
         Odometry(OdometryConfig(), Pose2D(), -np.eye(3))
+
+
+def test_replay_of_a_recorded_drive_gives_the_same_output_twice():
+    """A drive recorded from the simulator core, fed twice through odometry and EKF, gives identical estimates."""
+    import numpy as np
+
+    from rki_mobile.core.ekf import LocalizationEkf
+    from rki_sim_bridge.core import EncoderSample, GyroSample, MobileSim, SimConfig, load_world
+    sim = MobileSim(load_world("lecture_building"), SimConfig(seed=3))
+    recorded = []
+    for k in range(500):
+        sim.set_cmd(0.4, 0.3 * np.sin(0.01 * k), sim.time)
+        recorded += [s for s in sim.step(0.02) if isinstance(s, (EncoderSample, GyroSample))]
+
+    def replay():
+        odo, ekf, out = Odometry(), LocalizationEkf(), []
+        for s in recorded:
+            if isinstance(s, EncoderSample):
+                step = odo.update(s.stamp, s.angle_left, s.angle_right)
+                ekf.predict_odometry(step)
+                out.append((step.pose.x, step.pose.y, step.pose.theta, *ekf.state))
+            else:
+                ekf.update_gyro(s.stamp, s.yaw_rate)
+        return np.array(out)
+    first, second = replay(), replay()
+    assert first.shape[0] > 400 and np.array_equal(first, second)

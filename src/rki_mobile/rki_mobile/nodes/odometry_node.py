@@ -24,6 +24,12 @@ from rki_mobile.core.odometry import INTEGRATIONS, Odometry, OdometryConfig
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
 
+try:  # tf2_msgs is part of a ROS install but not of the PyPI wheels
+    from geometry_msgs.msg import TransformStamped
+    from tf2_msgs.msg import TFMessage
+except ImportError:  # pragma: no cover - depends on the installation
+    TFMessage = None
+
 PARAMS = [
     Param("wheel_radius", 0.08, "Nominal wheel radius r [m]; a wrong value scales every distance.", 0.001, 10.0,
           read_only=True),
@@ -43,6 +49,7 @@ PARAMS = [
           read_only=True),
     Param("odom_frame", "odom", "Frame of the odometry pose.", read_only=True),
     Param("base_frame", "base_link", "Frame of the robot body (child frame).", read_only=True),
+    Param("publish_tf", True, "Publish odom -> base_link on /tf where tf2_msgs is installed.", read_only=True),
 ]
 
 
@@ -70,7 +77,11 @@ class OdometryNode(Node):
         self.pub = self.create_publisher(OdometryMsg, "odom", 10)
         self.create_subscription(JointState, "joint_states", self._on_joint_states, qos_profile_sensor_data)
         self.rejected = 0
-        self._index: tuple[int, int] | None = None
+        self.tf_pub = None
+        if p["publish_tf"] and TFMessage is not None:
+            self.tf_pub = self.create_publisher(TFMessage, "/tf", 10)
+        elif p["publish_tf"]:
+            self.get_logger().info("tf2_msgs is not installed: odom -> base_link is published on 'odom' only")
 
     def _wheel_angles(self, msg: JointState) -> tuple[float, float]:
         left, right = self.params["wheel_joints"]
@@ -116,6 +127,13 @@ class OdometryNode(Node):
             tw[2, 2] = tw[3, 3] = tw[4, 4] = 1e6
             out.twist.covariance = tw.ravel().tolist()
         self.pub.publish(out)
+        if self.tf_pub is not None:
+            tf = TransformStamped()
+            tf.header = out.header
+            tf.child_frame_id = out.child_frame_id
+            tf.transform.translation.x, tf.transform.translation.y = step.pose.x, step.pose.y
+            tf.transform.rotation = out.pose.pose.orientation
+            self.tf_pub.publish(TFMessage(transforms=[tf]))
 
 
 NODE_CLASS = OdometryNode
