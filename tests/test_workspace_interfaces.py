@@ -43,7 +43,7 @@ def test_topo_graph_and_route_service_across_processes(topology_process, rclpy_c
         "no graph / service from the other process"
     latency = time.monotonic() - t0
     elevator_edges = [e for e in got[0].edges if e.type == TopoEdge.TYPE_ELEVATOR]
-    assert len(got[0].nodes) == 13 and len(elevator_edges) == 4
+    assert len(got[0].nodes) == 24 and len(elevator_edges) == 2
     future = client.call_async(PlanRoute.Request(start="Room23", goal="Room12", method="dfs"))
     assert spin_until([probe], future.done, 10.0)
     res = future.result()
@@ -52,3 +52,17 @@ def test_topo_graph_and_route_service_across_processes(topology_process, rclpy_c
     assert topology_process.poll() is None, "the remote node died"
     probe.destroy_node()
     print(f"graph and service discovered across processes after {latency:.2f} s")
+
+
+def test_shipped_topology_is_generated_from_the_world_file():
+    """rki_mobile's lecture_building_topology.yaml equals what the world file gives today."""
+    import subprocess
+    import sys
+    root = Path(__file__).resolve().parents[1]
+    world = root / "src" / "rki_sim_bridge" / "rki_sim_bridge" / "worlds" / "lecture_building.yaml"
+    shipped = root / "src" / "rki_mobile" / "rki_mobile" / "data" / "lecture_building_topology.yaml"
+    out = subprocess.run([sys.executable, "-m", "rki_mobile.core.topology", str(world)], capture_output=True,
+                         text=True, check=True).stdout
+    assert out == shipped.read_text(), ("regenerate: python -m rki_mobile.core.topology "
+                                        "src/rki_sim_bridge/rki_sim_bridge/worlds/lecture_building.yaml > "
+                                        "src/rki_mobile/rki_mobile/data/lecture_building_topology.yaml")

@@ -73,7 +73,7 @@ def test_route_demo_exchanges_graph_and_route_across_processes(ros_domain):
     """The demo's client (own process) receives the TopoGraph and gets the lecture route from the service."""
     out = rki_launch(str(LAUNCH / "route_demo.yaml"))
     assert out.returncode == 0, out.stdout + out.stderr
-    assert re.search(r"\[route_client\] .*received topological map: 13 nodes", out.stdout), out.stdout
+    assert re.search(r"\[route_client\] .*received topological map: 24 nodes", out.stdout), out.stdout
     assert f"[route_client]" in out.stdout and LECTURE_ROUTE in out.stdout
     assert "node 'route_client' finished (exit code 0)" in out.stdout
 

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import ast
+import math
 from importlib import resources
 from pathlib import Path
 
@@ -35,7 +36,7 @@ def test_lecture_route_room23_to_room12():
     route = lecture_building().route_shortest("Room23", "Room12")
     assert route.nodes == ("Room23", "Corridor22", "Elevator2", "Corridor1", "Room12")
     assert [e.type for e in route.edges] == ["door", "elevator", "elevator", "door"]
-    assert route.cost == pytest.approx(6.0 + 40.0 + 40.0 + 8.0)
+    assert route.cost == pytest.approx(sum(e.cost for e in route.edges))
 
 
 def test_dfs_backtracks_out_of_a_dead_end():
@@ -71,19 +72,19 @@ def test_shortest_uses_costs_not_hops():
     assert route.nodes == ("A", "B", "C") and route.cost == pytest.approx(2.0)
 
 
-def test_closed_edge_forces_the_other_elevator():
-    """Closing elevator 2's floor-1 stop routes through Elevator1."""
-    route = lecture_building().route_shortest("Room23", "Room12", closed=["E2_floor1"])
-    assert "Elevator1" in route.nodes and "Elevator2" not in route.nodes
+def test_closed_door_forces_the_connecting_door():
+    """With Room12's corridor door closed the route enters Room12 through Room11."""
+    route = lecture_building().route_shortest("Room23", "Room12", closed=["door_Room12_Corridor1"])
+    assert route.nodes[-2:] == ("Room11", "Room12")
 
 
 def test_unreachable_goal_lists_reachable_nodes():
     """A goal behind closed edges raises NoPathFound naming what is reachable."""
     topo = lecture_building()
     with pytest.raises(NoPathFound, match="reachable: .*Room21"):
-        topo.route_shortest("Room23", "Room12", closed=["E2_floor1", "E1_floor1"])
+        topo.route_shortest("Room23", "Room12", closed=["door_Elevator1_Corridor1"])
     with pytest.raises(NoPathFound, match="closed edges"):
-        topo.route_dfs("Room23", "Room12", closed=["E2_floor1", "E1_floor1"])
+        topo.route_dfs("Room23", "Room12", closed=["door_Elevator1_Corridor1"])
 
 
 def test_unknown_node_lists_valid_names():
@@ -101,7 +102,7 @@ def test_unknown_closed_edge_is_rejected():
 def test_goal_may_name_an_object_of_the_semantic_layer():
     """'Paul's table' resolves to the room it stands in (lecture 2.3)."""
     route = lecture_building().route("Room23", "Paul's table", "shortest")
-    assert route.nodes[-1] == "Room22"
+    assert route.nodes[-1] == "Room24"
 
 
 def test_unknown_method_is_invalid_input():
@@ -139,3 +140,38 @@ def test_core_imports_no_ros():
                 root = name.split(".")[0]
                 assert root != "rclpy" and not root.endswith("_msgs") and not root.endswith("_srvs"), \
                     f"{file.name} imports {name}"
+
+
+def test_building_description_gives_the_lecture_route_through_one_elevator_node():
+    """Regions become nodes, both cabins one 'Elevator2' node, and the doors typed edges with costs."""
+    from rki_mobile.core.topology import topology_from_building
+    building = {
+        "regions": [{"name": "Room23", "type": "room", "floor": 2, "rect": [6, 0, 12, 6]},
+                    {"name": "Corridor22", "type": "corridor", "floor": 2, "rect": [0, 6, 36, 8]},
+                    {"name": "CabinA", "type": "elevator", "floor": 2, "rect": [6, 8, 8, 10]},
+                    {"name": "CabinB", "type": "elevator", "floor": 1, "rect": [6, 8, 8, 10]},
+                    {"name": "Corridor1", "type": "corridor", "floor": 1, "rect": [0, 6, 36, 8]},
+                    {"name": "Room12", "type": "room", "floor": 1, "rect": [6, 0, 12, 6]}],
+        "doors": [{"name": "d23", "regions": ["Room23", "Corridor22"], "position": [9, 6], "width": 0.9},
+                  {"name": "dA", "regions": ["CabinA", "Corridor22"], "position": [7, 8], "width": 1.1},
+                  {"name": "dB", "regions": ["CabinB", "Corridor1"], "position": [7, 8], "width": 1.1},
+                  {"name": "d12", "regions": ["Room12", "Corridor1"], "position": [9, 6], "width": 0.9}],
+        "elevators": [{"name": "Elevator2", "regions": ["CabinB", "CabinA"], "delay": 8.0}],
+        "objects": [{"name": "Paul's table", "region": "Room23", "pose": [9, 3, 0]}],
+    }
+    topo = topology_from_building(building, "b.yaml", speed=0.5)
+    route = topo.route_shortest("Room23", "Room12")
+    assert route.nodes == ("Room23", "Corridor22", "Elevator2", "Corridor1", "Room12")
+    assert [e.type for e in route.edges] == ["door", "elevator", "elevator", "door"]
+    d23 = route.edges[0]
+    assert d23.cost == pytest.approx((3.0 + math.hypot(9.0, 1.0)) / 0.5)
+    assert route.edges[1].cost == pytest.approx((math.hypot(11.0, 1.0) + 1.0) / 0.5 + 4.0)  # + half the delay
+    assert topo.resolve("Paul's table") == "Room23"
+
+
+def test_building_door_to_unknown_region_is_named():
+    """A door naming a region that does not exist raises UnknownName listing the regions."""
+    from rki_mobile.core.topology import topology_from_building
+    with pytest.raises(UnknownName, match="unknown region 'Nowhere'"):
+        topology_from_building({"regions": [{"name": "A", "type": "room", "rect": [0, 0, 1, 1]}],
+                                "doors": [{"regions": ["A", "Nowhere"], "position": [1, 0]}]}, "b.yaml")

@@ -58,7 +58,7 @@ def test_bad_requests_get_error_codes_and_node_survives(pair, spin_until):
     res = call(spin_until, nodes, client, PlanRoute.Request(start="Room23", goal="Room12", method="bfs"))
     assert res.error_code == PlanRoute.Response.ERROR_INVALID_INPUT and "dfs" in res.error_message
     res = call(spin_until, nodes, client, PlanRoute.Request(start="Room23", goal="Room12",
-                                                            closed_edges=["E2_floor1", "E1_floor1"]))
+                                                            closed_edges=["door_Elevator1_Corridor1"]))
     assert res.error_code == PlanRoute.Response.ERROR_UNREACHABLE and "reachable" in res.error_message
     res = call(spin_until, nodes, client, PlanRoute.Request(start="Room23", goal="Room12", method="dfs"))
     assert res.error_code == PlanRoute.Response.ERROR_NONE and res.route[-1] == "Room12"
@@ -87,3 +87,14 @@ def test_malformed_graph_file_names_the_entry(rclpy_context, tmp_path):
     bad.write_text("nodes: [{name: A, kind: room}]\nedges: [{from: A, to: B, type: door, cost: 1}]\n")
     with pytest.raises(ValueError, match=r"bad.yaml: edges\[0\]: unknown node 'B'"):
         TopologyNode(context=rclpy_context, parameter_overrides=[Parameter("graph_file", value=str(bad))])
+
+
+def test_building_file_gives_the_lecture_route(rclpy_context, spin_until):
+    """With building_file = the simulator's world the route service answers the lecture's route."""
+    from pathlib import Path
+    world = Path(__file__).resolve().parents[2] / "rki_sim_bridge" / "rki_sim_bridge" / "worlds" / "lecture_building.yaml"
+    topo = TopologyNode(context=rclpy_context, parameter_overrides=[Parameter("building_file", value=str(world))])
+    probe = Node("probe", context=rclpy_context)
+    client = probe.create_client(PlanRoute, "plan_route")
+    res = call(spin_until, [topo, probe], client, PlanRoute.Request(start="Room23", goal="Room12"))
+    assert list(res.route) == ["Room23", "Corridor22", "Elevator2", "Corridor1", "Room12"]

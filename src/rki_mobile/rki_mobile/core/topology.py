@@ -333,3 +333,143 @@ def _fact_from_dict(f: Mapping[str, Any], where: str) -> Fact:
     return Fact(str(_require(f, "subject", where)), str(_require(f, "relation", where)),
                 str(_require(f, "object", where)),
                 None if pose is None else (float(pose[0]), float(pose[1]), float(pose[2])))
+
+
+# ---------------------------------------------------------------- from a building description
+def _shape_centroid(entry: Mapping[str, Any], where: str) -> tuple[float, float]:
+    """Centroid [m] of a ``polygon``, ``rect`` or ``box`` entry of a building description."""
+    if "rect" in entry:
+        x0, y0, x1, y1 = (float(v) for v in entry["rect"])
+        return 0.5 * (x0 + x1), 0.5 * (y0 + y1)
+    if "box" in entry:
+        cx, cy = (float(v) for v in entry["box"]["center"])
+        return cx, cy
+    if "polygon" in entry:
+        pts = [(float(p[0]), float(p[1])) for p in entry["polygon"]]
+        a = cx = cy = 0.0
+        for (x0, y0), (x1, y1) in zip(pts, pts[1:] + pts[:1]):
+            cross = x0 * y1 - x1 * y0
+            a += cross
+            cx += (x0 + x1) * cross
+            cy += (y0 + y1) * cross
+        if abs(a) < 1e-12:
+            raise InvalidInput(f"{where}: polygon has zero area")
+        return cx / (3.0 * a), cy / (3.0 * a)
+    raise InvalidInput(f"{where}: needs one of 'polygon', 'rect' or 'box'")
+
+
+def topology_from_building(data: Mapping[str, Any], source: str = "<dict>", speed: float = 0.5,
+                           passage_width: float = 1.5) -> TopologicalMap:
+    """Build the topological map from a semantic building description (lecture 2.3).
+
+    The description is the world format of the simulator (its semantic part):
+    ``regions`` (name, type room/corridor/elevator, floor, shape), ``doors``
+    (name, the two regions, position, width), ``elevators`` (name, the cabin
+    region of each floor, delay) and ``objects`` (name, region, pose). Every
+    region becomes a node at its centroid, except elevator cabins: an
+    elevator with all its cabins is one node named after the elevator (the
+    lecture's "Fahrstuhl2", through which Room23 -> Corridor22 -> Elevator2 ->
+    Corridor1 -> Room12 runs). Doors become edges of type ``door``, or
+    ``passage`` when both sides are corridors or the opening is at least
+    ``passage_width`` wide, or ``elevator`` when one side is a cabin; the cost
+    is the travel time between the centroids through the door at ``speed``
+    [m/s], plus half the elevator's delay for each cabin door. Objects become
+    "in" facts and every door a "connected_to" fact.
+
+    Raises:
+        InvalidInput: A missing section or key, or a door to an unknown region (named).
+    """
+    if not (isinstance(data, Mapping) and isinstance(data.get("regions"), list)):
+        raise InvalidInput(f"{source}: expected a building description with a list 'regions'")
+    if not (math.isfinite(speed) and speed > 0.0):
+        raise InvalidInput(f"speed must be > 0 m/s, got {speed}")
+    cabins: dict[str, tuple[str, float]] = {}
+    for i, e in enumerate(data.get("elevators", []) or []):
+        where = f"{source}: elevators[{i}]"
+        for r in _require(e, "regions", where):
+            cabins[str(r)] = (str(_require(e, "name", where)), float(e.get("delay", 0.0)))
+    topo = TopologicalMap()
+    centre: dict[str, tuple[float, float]] = {}
+    kinds: dict[str, str] = {}
+    for i, r in enumerate(data["regions"]):
+        where = f"{source}: regions[{i}]"
+        name, kind = str(_require(r, "name", where)), str(_require(r, "type", where))
+        centre[name] = _shape_centroid(r, where)
+        kinds[name] = kind
+        node_name = cabins[name][0] if name in cabins else name
+        if node_name not in topo.nodes:
+            try:
+                topo.add_node(TopoNode(node_name, "elevator" if name in cabins else kind,
+                                       int(r.get("floor", 0)), *centre[name]))
+            except InvalidInput as exc:
+                raise InvalidInput(f"{where}: {exc}") from exc
+
+    def node_of(region: str) -> str:
+        return cabins[region][0] if region in cabins else region
+    for i, d in enumerate(data.get("doors", []) or []):
+        where = f"{source}: doors[{i}]"
+        a, b = (str(v) for v in _require(d, "regions", where))
+        for r in (a, b):
+            if r not in centre:
+                raise UnknownName("region", r, list(centre))
+        px, py = (float(v) for v in _require(d, "position", where))
+        width = float(d.get("width", 0.0))
+        dist = math.dist(centre[a], (px, py)) + math.dist((px, py), centre[b])
+        cost = dist / speed + sum(0.5 * cabins[r][1] for r in (a, b) if r in cabins)
+        if a in cabins or b in cabins:
+            kind = "elevator"
+        elif (kinds[a] == kinds[b] == "corridor") or width >= passage_width:
+            kind = "passage"
+        else:
+            kind = "door"
+        name = str(d.get("name", ""))
+        try:
+            topo.add_edge(TopoEdge(node_of(a), node_of(b), kind, cost, name, (px, py), width))
+        except InvalidInput as exc:
+            raise InvalidInput(f"{where}: {exc}") from exc
+        topo.facts.append(Fact(node_of(a), "connected_to", node_of(b)))
+    for i, o in enumerate(data.get("objects", []) or []):
+        where = f"{source}: objects[{i}]"
+        region = str(_require(o, "region", where))
+        if region not in centre:
+            raise UnknownName("region", region, list(centre))
+        pose = o.get("pose")
+        topo.facts.append(Fact(str(_require(o, "name", where)), "in", node_of(region),
+                               None if pose is None else tuple(float(v) for v in pose)))
+    return topo
+
+
+def map_to_dict(topo: TopologicalMap) -> dict[str, Any]:
+    """Return the plain description (as read by :func:`map_from_dict`) of a map."""
+    return {
+        "nodes": [{"name": n.name, "kind": n.kind, "floor": n.floor, "x": round(n.x, 4), "y": round(n.y, 4)}
+                  for n in topo.nodes.values()],
+        "edges": [{"from": e.a, "to": e.b, "type": e.type, "cost": round(e.cost, 3), "name": e.name,
+                   "via": [round(e.via[0], 4), round(e.via[1], 4)], "width": e.width, "open": e.open}
+                  for e in topo.edges],
+        "facts": [{"subject": f.subject, "relation": f.relation, "object": f.object,
+                   **({} if f.pose is None else {"pose": [round(v, 4) for v in f.pose]})} for f in topo.facts],
+    }
+
+
+def _main() -> int:
+    """``python -m rki_mobile.core.topology WORLD.yaml``: print the topological map of a building as YAML."""
+    import sys
+
+    import yaml
+    if len(sys.argv) != 2:
+        print(_main.__doc__, file=sys.stderr)
+        return 2
+    path = sys.argv[1]
+    with open(path, encoding="utf-8") as f:
+        topo = topology_from_building(yaml.safe_load(f), path)
+    print("# Topological map of the lecture building (lecture 2.3), generated from the simulator's")
+    print("# world file by: python -m rki_mobile.core.topology "
+          "src/rki_sim_bridge/rki_sim_bridge/worlds/lecture_building.yaml")
+    print("# (a workspace test checks that it is up to date). Format: see rki_mobile/README.md.")
+    print(yaml.safe_dump(map_to_dict(topo), sort_keys=False, default_flow_style=None, width=120), end="")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(_main())

@@ -18,14 +18,19 @@ from rki_msgs.srv import PlanRoute
 
 from rki_mobile.conversions import edge_to_msg, map_to_msg
 from rki_mobile.core.errors import InvalidInput, NoPathFound, UnknownName
-from rki_mobile.core.topology import TopologicalMap, map_from_dict
+from rki_mobile.core.topology import TopologicalMap, map_from_dict, topology_from_building
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
 
 PARAMS = [
     Param("graph_file", "",
-          "Semantic building description (YAML: nodes, edges, facts). Empty: the lecture building "
-          "shipped with rki_mobile. A missing or malformed file stops start-up with the reason.",
+          "Topological map (YAML: nodes, edges, facts). Empty: the lecture building shipped with rki_mobile "
+          "(unless building_file is set). A missing or malformed file stops start-up with the reason.",
+          read_only=True),
+    Param("building_file", "",
+          "Semantic building description in the world format (regions, doors, elevators, objects) to derive "
+          "the map from; used when graph_file is empty.", read_only=True),
+    Param("speed", 0.5, "Travel speed for the edge costs derived from a building_file [m/s].", 0.01, 10.0,
           read_only=True),
     Param("frame_id", "map", "Frame of the node and door positions in the published graph.", read_only=True),
     Param("default_method", "shortest",
@@ -57,6 +62,22 @@ def load_graph_file(path: str) -> TopologicalMap:
     return map_from_dict(data, name)
 
 
+def load_building_file(path: str, speed: float) -> TopologicalMap:
+    """Derive the map from a building description in the world format.
+
+    Raises:
+        InvalidInput: The file is missing, not YAML, or an entry is wrong (named).
+    """
+    file = Path(path)
+    if not file.is_file():
+        raise InvalidInput(f"building_file '{path}' does not exist")
+    try:
+        data = yaml.safe_load(file.read_text())
+    except yaml.YAMLError as exc:
+        raise InvalidInput(f"{file}: not valid YAML: {exc}") from exc
+    return topology_from_building(data, str(file), speed)
+
+
 class TopologyNode(Node):
     """Publishes the topological map and serves routes on it."""
 
@@ -64,7 +85,10 @@ class TopologyNode(Node):
         super().__init__("topology", **kwargs)
         self.params = declare_all(self, PARAMS)
         self.add_on_set_parameters_callback(self._on_set_parameters)
-        self.topo = load_graph_file(self.params["graph_file"])
+        if self.params["graph_file"] or not self.params["building_file"]:
+            self.topo = load_graph_file(self.params["graph_file"])
+        else:
+            self.topo = load_building_file(self.params["building_file"], self.params["speed"])
         self.graph_pub = self.create_publisher(TopoGraph, "topo_graph", GRAPH_QOS)
         self.route_srv = self.create_service(PlanRoute, "plan_route", self._on_plan_route)
         self._publish_graph()

@@ -153,7 +153,7 @@ doors:
 # Elevator: a robot standing still in Elevator2 that requests floor 1 arrives in Elevator1
 # (same pose relative to the cabin centroid) after `delay` seconds, and vice versa.
 elevators:
-  - {name: main_elevator, regions: [Elevator1, Elevator2], delay: 8.0}
+  - {name: Elevator2, regions: [Elevator1, Elevator2], delay: 8.0}   # the lecture's Fahrstuhl2: one node of the topological map
 
 # Mapped furniture (in the map the planners see).
 obstacles:
