@@ -27,6 +27,8 @@ setup(
             'rki_launch = rki_sim_bridge.launcher:main',
             'mobile_sim_node = rki_sim_bridge.nodes.mobile_sim_node:main',
             'arm_sim_node = rki_sim_bridge.nodes.arm_sim_node:main',
+            'bag_recorder_node = rki_sim_bridge.nodes.bag_recorder_node:main',
+            'bag_player_node = rki_sim_bridge.nodes.bag_player_node:main',
         ],
     },
 )
