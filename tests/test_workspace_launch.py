@@ -145,3 +145,26 @@ def test_malformed_launch_file_exits_2_naming_the_entry(ros_domain, tmp_path, bo
     out = rki_launch(write_launch(tmp_path, body))
     assert out.returncode == 2
     assert re.search(message, out.stderr), out.stderr
+
+
+def test_nodes_do_not_outlive_a_killed_launcher(ros_domain, tmp_path):
+    """SIGKILL of rki_launch itself takes its nodes down too (parent-death signal)."""
+    run = Running(write_launch(tmp_path, TWO_TOPOLOGIES))
+    pids = [int(m) for m in re.findall(r"pid (\d+)", run.wait_for(r"(?s)pid \d+.*pid \d+").group(0))]
+    run.wait_for(r"\[topo_b\] .*serving")
+    run.proc.kill()
+    run.proc.wait(timeout=10)
+    deadline = time.monotonic() + 10.0
+    alive = pids
+    while alive and time.monotonic() < deadline:
+        alive = [p for p in pids if _alive(p)]
+        time.sleep(0.1)
+    assert not alive, f"nodes {alive} survived the launcher"
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    return open(f"/proc/{pid}/stat").read().split()[2] != "Z"

@@ -29,6 +29,7 @@ setup(
             'arm_sim_node = rki_sim_bridge.nodes.arm_sim_node:main',
             'bag_recorder_node = rki_sim_bridge.nodes.bag_recorder_node:main',
             'bag_player_node = rki_sim_bridge.nodes.bag_player_node:main',
+            'tour_driver_node = rki_sim_bridge.nodes.tour_driver_node:main',
         ],
     },
 )

@@ -44,10 +44,13 @@ def test_named_path_is_published_with_an_approach_move(rclpy_context, spin_until
     probe.create_subscription(JointTrajectory, "joint_trajectory", got.append, LATCHED)
     pub = probe.create_publisher(JointState, "joint_states", 10)
     assert spin_until([node, probe], lambda: pub.get_subscription_count() > 0, 5.0)
-    pub.publish(joint_state(robot, Q0))
-    assert spin_until([node, probe], lambda: bool(got), 30.0)
+    pub.publish(joint_state(robot, Q0, 1.0))
+    assert spin_until([node, probe], lambda: node._outbox is not None, 30.0)
+    pub.publish(joint_state(robot, Q0, 1.001))  # the plan goes out with the next state, stamped from it
+    assert spin_until([node, probe], lambda: bool(got), 5.0)
     traj = trajectory_from_msg(got[0], robot)
     assert np.allclose(traj.q[0], Q0, atol=1e-12) and traj.duration > 3.0
+    assert got[0].header.stamp.sec + got[0].header.stamp.nanosec * 1e-9 == pytest.approx(1.001 + 0.5)
 
 
 def test_unreachable_circle_is_refused_before_motion(rclpy_context, spin_until):

@@ -179,7 +179,7 @@ class ProcessSet:
             env = dict(os.environ, PYTHONUNBUFFERED="1", RCUTILS_COLORIZED_OUTPUT="0", **spec.env)
             cmd = [exe, *spec.ros_args(_write_params(spec, self._tmp.name))]
             proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
-                                    start_new_session=True)
+                                    start_new_session=True, preexec_fn=_die_with_parent)
             self.procs[spec.name] = proc
             t = threading.Thread(target=self._pump, args=(spec.name, proc.stdout), daemon=True)
             t.start()
@@ -234,6 +234,15 @@ class ProcessSet:
             t.join(timeout=1.0)
         self._tmp.cleanup()
         return forced
+
+
+def _die_with_parent() -> None:
+    """In the child before exec: get SIGTERM if the launcher dies (Linux), so no node outlives it."""
+    try:
+        import ctypes
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass
 
 
 def _signal(proc: subprocess.Popen, sig: int) -> None:

@@ -49,6 +49,11 @@ PARAMS = [
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
+def start_time(msg: JointTrajectory) -> float:
+    """When a trajectory starts [s]: its header.stamp, or at once (0) if that is zero."""
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
 class AxisControlNode(Node):
     """Runs one control structure on the arm's joint states."""
 
@@ -78,7 +83,7 @@ class AxisControlNode(Node):
         self.get_logger().info(f"structure '{p['structure']}' on '{self.robot.name}', commands on '{topic}'")
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
-        self.pending = msg  # taken over at the next joint state, where the arm's position is known
+        self.pending = msg  # taken over at the first joint state at or after header.stamp
 
     def _take_pending(self, t: float, q: np.ndarray) -> None:
         msg, self.pending = self.pending, None
@@ -104,7 +109,7 @@ class AxisControlNode(Node):
             self.get_logger().error(f"joint_states needs {self.robot.dof} positions and velocities; ignored",
                                     throttle_duration_sec=1.0)
             return
-        if self.pending is not None and np.all(np.isfinite(q)):
+        if self.pending is not None and np.all(np.isfinite(q)) and t >= start_time(self.pending):
             self._take_pending(t, q)
         if self.trajectory is not None:
             ref = self.trajectory.reference(t - self.t_start)

@@ -43,6 +43,8 @@ PARAMS = [
     Param("path_corner_radius", 0.25, "Lecture test path: corner radius [m].", 0.01, 1.0),
     Param("circle_radius", 0.3, "Circle path: radius [m].", 0.01, 2.0),
     Param("move_duration", 3.0, "Duration of a quintic joint move [s].", 0.05, 60.0),
+    Param("start_delay", 0.5, "A trajectory starts this long after the newest joint state's stamp [s] "
+          "(header.stamp), so every controller starts it at the same step.", 0.0, 10.0),
     Param("start_path", "", f"Named path to plan and publish once the first joint state has arrived ({', '.join(PATHS)}); empty for none.",
           read_only=True),
 ]
@@ -60,6 +62,8 @@ class TrajectoryNode(Node):
             raise ValueError(f"seed needs {self.robot.dof} values [deg], got {self.params['seed']}")
         self.names = [j.name for j in self.robot.joints]
         self.q: np.ndarray | None = None
+        self.t_state: float | None = None
+        self._outbox = None
         self.pub = self.create_publisher(JointTrajectory, "joint_trajectory", LATCHED)
         self.create_subscription(String, "named_path", self._on_named_path, 10)
         self.create_subscription(JointState, "joint_goal", self._on_joint_goal, 10)
@@ -71,6 +75,9 @@ class TrajectoryNode(Node):
     def _on_joint_states(self, msg: JointState) -> None:
         if len(msg.position) == self.robot.dof and all(math.isfinite(v) for v in msg.position):
             self.q = np.asarray(msg.position, dtype=float)
+            self.t_state = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+            if self._outbox is not None:  # planned while this state was queued: stamp it from a fresh state
+                self._send(*self._outbox)
             if self._start_path:
                 name, self._start_path = self._start_path, ""
                 self._on_named_path(String(data=name))
@@ -106,7 +113,19 @@ class TrajectoryNode(Node):
         return self.with_approach(cartesian_to_joint(self.robot, path, timing, seed))
 
     def _publish(self, traj, what: str) -> None:
-        self.pub.publish(trajectory_to_msg(traj, self.names, self.params["base_frame"]))
+        """Send at the next joint state (fresh stamp); without joint states at once, to start on receipt."""
+        if self.t_state is None:
+            self._send(traj, what)
+        else:
+            self._outbox = (traj, what)
+
+    def _send(self, traj, what: str) -> None:
+        self._outbox = None
+        msg = trajectory_to_msg(traj, self.names, self.params["base_frame"])
+        if self.t_state is not None:  # start time in the arm's clock; 0 would mean "on receipt"
+            ns = int(round((self.t_state + self.params["start_delay"]) * 1e9))
+            msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+        self.pub.publish(msg)
         self.get_logger().info(f"{what}: {traj.t.shape[0]} samples over {traj.duration:.2f} s published")
 
     def _on_named_path(self, msg: String) -> None:

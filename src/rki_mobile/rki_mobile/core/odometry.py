@@ -407,3 +407,30 @@ class Odometry:
         if status == "gap":
             self.counters.gaps += 1
         return OdometryStep(t, dt, d_l, d_r, dd, dth, Q, self.pose, self._v, self._omega, status)
+
+
+def increments_from_poses(prev: tuple[float, float, float, float], cur: tuple[float, float, float, float],
+                          track_width: float, k_left: float, k_right: float, max_dt: float = 1.0
+                          ) -> tuple[float, float, float, np.ndarray] | None:
+    """Odometry increments between two odometry poses (stamp [s], x [m], y [m], yaw [rad]).
+
+    The inverse of the lecture's arc approximation for one step: Δd is the
+    distance moved, signed by the direction along the previous heading, ΔΘ the
+    heading change; their covariance follows the per-wheel model with
+    Δd_r,l = Δd ± ΔΘ L/2 (lecture 2.2, "Odometrie"). A fusion filter that
+    receives odometry as poses (nav_msgs/Odometry) predicts with these.
+
+    Returns:
+        (dt [s], Δd [m], ΔΘ [rad], cov_u (2, 2)), or None when the poses do not
+        form one step: time not increasing (a restart) or a gap above ``max_dt``.
+    """
+    dt = cur[0] - prev[0]
+    if not (dt > 0.0) or dt > max_dt:
+        return None
+    c, s = math.cos(prev[3]), math.sin(prev[3])
+    dx, dy = cur[1] - prev[1], cur[2] - prev[2]
+    dth = wrap_angle(cur[3] - prev[3])
+    dd = math.copysign(math.hypot(dx, dy), c * dx + s * dy)
+    half = 0.5 * dth * track_width
+    cov_u = increment_covariance(dd - half, dd + half, track_width, k_left, k_right) + np.diag([1e-12, 1e-12])
+    return dt, dd, dth, cov_u

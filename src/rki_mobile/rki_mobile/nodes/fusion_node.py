@@ -27,9 +27,9 @@ from std_msgs.msg import Int32
 from rki_mobile.conversions import pose_xy_yaw, yaw_of
 from rki_mobile.core.ekf import EkfConfig, LocalizationEkf
 from rki_mobile.core.errors import InvalidInput, RkiError
-from rki_mobile.core.geometry2d import Pose2D, wrap_angle
+from rki_mobile.core.geometry2d import Pose2D
 from rki_mobile.core.landmarks import load_landmark_map
-from rki_mobile.core.odometry import increment_covariance
+from rki_mobile.core.odometry import increments_from_poses
 from rki_mobile.nodes.odometry_node import covariance_6x6
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
@@ -128,18 +128,13 @@ class FusionNode(Node):
             self._refuse("odom", InvalidInput(f"non-finite pose ({x}, {y}, {yaw}) or stamp"))
             return
         prev, self._prev_odom = self._prev_odom, (t, x, y, yaw)
-        if prev is None or t <= prev[0] or t - prev[0] > 1.0:
+        step = None if prev is None else increments_from_poses(prev, self._prev_odom, self.params["track_width"],
+                                                                 self.params["k_left"], self.params["k_right"])
+        if step is None:
             return  # first message, a restart or a gap: take it as the new reference
-        c, s = math.cos(prev[3]), math.sin(prev[3])
-        dx, dy = x - prev[1], y - prev[2]
-        dth = wrap_angle(yaw - prev[3])
-        forward = c * dx + s * dy
-        dd = math.copysign(math.hypot(dx, dy), forward)
-        half = 0.5 * dth * self.params["track_width"]
-        cov_u = increment_covariance(dd - half, dd + half, self.params["track_width"], self.params["k_left"],
-                                     self.params["k_right"])
+        dt, dd, dth, cov_u = step
         try:
-            self.ekf.predict(t, t - prev[0], dd, dth, cov_u + np.diag([1e-12, 1e-12]))
+            self.ekf.predict(t, dt, dd, dth, cov_u)
         except RkiError as exc:
             self._refuse("odom", exc)
             return
