@@ -7,12 +7,15 @@ from __future__ import annotations
 
 import itertools
 import os
+import sys
 import time
+from pathlib import Path
 from typing import Callable, Iterator
 
 import pytest
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+sys.path.insert(0, str(Path(__file__).resolve().parent / "tests"))  # the replay helpers (tests/replay.py)
 _domains = itertools.count()
 
 
