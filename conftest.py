@@ -74,3 +74,33 @@ def spin_until(rclpy_context) -> Callable:
     for n in added:
         executor.remove_node(n)
     executor.shutdown()
+
+
+@pytest.fixture
+def launched(ros_domain, tmp_path) -> Iterator[Callable]:
+    """Return ``start(launch_yaml_text_or_path)``: run rki_launch on it in its own process for the test.
+
+    The set is stopped with SIGINT at the end of the test and its output printed (shown on failure).
+    """
+    import subprocess
+
+    procs = []
+
+    def start(launch) -> "subprocess.Popen":
+        path = Path(launch) if isinstance(launch, Path) else tmp_path / f"set{len(procs)}.yaml"
+        if not isinstance(launch, Path):
+            path.write_text(launch)
+        proc = subprocess.Popen([sys.executable, "-m", "rki_sim_bridge.launcher", str(path)],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        procs.append(proc)
+        return proc
+
+    yield start
+    for proc in procs:
+        proc.send_signal(2)
+        try:
+            out, _ = proc.communicate(timeout=20)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            out, _ = proc.communicate()
+        print(out)

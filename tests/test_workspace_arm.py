@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -15,17 +13,8 @@ LAUNCH = Path(__file__).resolve().parents[1] / "src" / "rki_sim_bridge" / "launc
 
 
 @pytest.fixture
-def arm_set(ros_domain):
-    proc = subprocess.Popen([sys.executable, "-m", "rki_sim_bridge.launcher", str(LAUNCH)],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    yield proc
-    proc.send_signal(2)
-    try:
-        out, _ = proc.communicate(timeout=20)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, _ = proc.communicate()
-    print(out)
+def arm_set(launched):
+    return launched(LAUNCH)
 
 
 def test_lecture_path_tracked_within_a_millimetre(arm_set, rclpy_context, spin_until):

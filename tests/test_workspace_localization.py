@@ -2,8 +2,6 @@
 from __future__ import annotations
 
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -20,24 +18,13 @@ SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
 
 
 @pytest.fixture
-def stack(ros_domain, tmp_path):
-    launch = tmp_path / "loc.yaml"
-    launch.write_text(f"""
+def stack(launched):
+    return launched(f"""
 nodes:
   - {{name: mobile_sim, executable: mobile_sim_node, parameters: {{speed_factor: 4.0}}}}
   - {{name: odometry, executable: odometry_node}}
   - {{name: fusion, executable: fusion_node, parameters: {{landmark_file: "{WORLD}", initial_pose: [9.0, 3.0, 1.5707963267948966], initial_floor: 2}}}}
 """)
-    proc = subprocess.Popen([sys.executable, "-m", "rki_sim_bridge.launcher", str(launch)],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    yield proc
-    proc.send_signal(2)
-    try:
-        out, _ = proc.communicate(timeout=20)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, _ = proc.communicate()
-    print(out)
 
 
 def test_fused_pose_follows_ground_truth_while_odometry_drifts(stack, rclpy_context, spin_until):

@@ -1,8 +1,6 @@
 """Workspace test: the path planner plans on the simulator's world map, each in its own process."""
 from __future__ import annotations
 
-import subprocess
-import sys
 
 import pytest
 from geometry_msgs.msg import PoseStamped
@@ -13,23 +11,12 @@ pytestmark = pytest.mark.ros
 
 
 @pytest.fixture
-def stack(ros_domain, tmp_path):
-    launch = tmp_path / "plan.yaml"
-    launch.write_text("""
+def stack(launched):
+    return launched("""
 nodes:
   - {name: mobile_sim, executable: mobile_sim_node}
   - {name: path_planner, executable: path_planner_node}
 """)
-    proc = subprocess.Popen([sys.executable, "-m", "rki_sim_bridge.launcher", str(launch)],
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    yield proc
-    proc.send_signal(2)
-    try:
-        out, _ = proc.communicate(timeout=20)
-    except subprocess.TimeoutExpired:
-        proc.kill()
-        out, _ = proc.communicate()
-    print(out)
 
 
 def pose(x, y) -> PoseStamped:
