@@ -26,6 +26,7 @@ setup(
             'ik_node = rki_manipulator.nodes.ik_node:main',
             'trajectory_node = rki_manipulator.nodes.trajectory_node:main',
             'axis_control_node = rki_manipulator.nodes.axis_control_node:main',
+            'safety_node = rki_manipulator.nodes.safety_node:main',
         ],
     },
 )

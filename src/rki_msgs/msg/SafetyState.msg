@@ -13,7 +13,10 @@ uint8 REACTION_WARNING = 1
 uint8 REACTION_REDUCED_SPEED = 2
 uint8 REACTION_AVOID = 3
 uint8 REACTION_WORK_DISTANT = 4
+# Switching the robot off (NOT-AUS): fastest controlled stop, latched until acknowledged.
 uint8 REACTION_STOP = 5
+# Protective stop: controlled braking along the path to standstill, then hold (resumes by itself).
+uint8 REACTION_PROTECTIVE_STOP = 6
 
 std_msgs/Header header
 uint8 level

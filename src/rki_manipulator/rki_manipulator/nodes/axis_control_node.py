@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
-from rki_msgs.msg import AxisControlState
+from rki_msgs.msg import AxisControlState, SafetyState
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
@@ -29,6 +29,7 @@ from rki_manipulator.core.control import STRUCTURES, CommandMode, make_controlle
 from rki_manipulator.core.errors import RkiError
 from rki_manipulator.core.kinematics import forward_kinematics
 from rki_manipulator.core.model import load_robot
+from rki_manipulator.core.safety import TimeScaledTrajectory
 from rki_manipulator.core.trajectory import JointReference
 from rki_manipulator.nodes.trajectory_node import LATCHED
 from rki_manipulator.ros_params import Param, declare_all
@@ -45,6 +46,11 @@ PARAMS = [
     Param("start_tolerance", 0.01, "Largest distance between the arm and a new trajectory's first point [rad].",
           1e-6, 1.0),
     Param("state_every", 10, "Publish the axis-control state every this many steps [1].", 1, 10000),
+    Param("use_safety", False, "Obey rki_msgs/SafetyState on 'safety_state': its speed override scales the "
+          "trajectory's time (the tool stays on its path), 0 brakes to standstill and holds, NOT-AUS brakes "
+          "fastest.", read_only=True),
+    Param("safety_timeout", 0.05, "With use_safety: a safety state older than this (arm time) stops the arm [s].",
+          1e-3, 10.0, read_only=True),
 ]
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
@@ -80,7 +86,30 @@ class AxisControlNode(Node):
         self.state_pub = self.create_publisher(AxisControlState, "axis_control_state", 10)
         self.create_subscription(JointState, "joint_states", self._on_joint_states, STATE_QOS)
         self.create_subscription(JointTrajectory, "joint_trajectory", self._on_trajectory, LATCHED)
+        self.scaled: TimeScaledTrajectory | None = None
+        self.safety: SafetyState | None = None
+        self.safety_stop_reason = ""
+        if p["use_safety"]:
+            self.create_subscription(SafetyState, "safety_state", self._on_safety, STATE_QOS)
         self.get_logger().info(f"structure '{p['structure']}' on '{self.robot.name}', commands on '{topic}'")
+
+    def _on_safety(self, msg: SafetyState) -> None:
+        self.safety = msg
+
+    def _override(self, t: float) -> tuple[float, bool]:
+        """Speed override target and NOT-AUS flag in effect at t (a missing or stale state stops)."""
+        s = self.safety
+        if s is None:
+            why = "no safety state received"
+        elif t - (s.header.stamp.sec + s.header.stamp.nanosec * 1e-9) > self.params["safety_timeout"]:
+            why = "safety state is stale"
+        else:
+            self.safety_stop_reason = ""
+            return float(min(max(s.speed_override, 0.0), 1.0)), bool(s.emergency_stop)
+        if why != self.safety_stop_reason:
+            self.get_logger().error(f"{why}: braking to standstill")
+            self.safety_stop_reason = why
+        return 0.0, False
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
         self.pending = msg  # taken over at the first joint state at or after header.stamp
@@ -99,6 +128,8 @@ class AxisControlNode(Node):
             return
         self.controller.reset()
         self.trajectory, self.t_start = traj, t
+        if self.params["use_safety"]:
+            self.scaled = TimeScaledTrajectory(traj)
         self.get_logger().info(f"trajectory of {traj.duration:.2f} s started at t = {t:.3f} s")
 
     def _on_joint_states(self, msg: JointState) -> None:
@@ -111,7 +142,10 @@ class AxisControlNode(Node):
             return
         if self.pending is not None and np.all(np.isfinite(q)) and t >= start_time(self.pending):
             self._take_pending(t, q)
-        if self.trajectory is not None:
+        if self.scaled is not None:
+            target, emergency = self._override(t)
+            ref = self.scaled.step(target, self.params["dt"], emergency)
+        elif self.trajectory is not None:
             ref = self.trajectory.reference(t - self.t_start)
         else:
             if self.hold is None and np.all(np.isfinite(q)):

@@ -193,10 +193,12 @@ class MobileSimNode(Node):
     # ------------------------------------------------------------------ inputs
     def _on_cmd_vel(self, msg: Twist) -> None:
         result = self.sim.set_cmd(msg.linear.x, msg.angular.z, self.sim.time)
-        if result.reason:
-            level = self.get_logger().warning if result.accepted else self.get_logger().error
-            level(f"cmd_vel ({msg.linear.x}, {msg.angular.z}) {'clamped' if result.accepted else 'rejected'}: "
-                  f"{result.reason}", throttle_duration_sec=2.0)
+        if result.reason and result.accepted:
+            self.get_logger().warning(f"cmd_vel ({msg.linear.x}, {msg.angular.z}) clamped: {result.reason}",
+                                      throttle_duration_sec=2.0)
+        elif result.reason:
+            self.get_logger().error(f"cmd_vel ({msg.linear.x}, {msg.angular.z}) rejected: {result.reason}",
+                                    throttle_duration_sec=2.0)
 
     def _on_call_elevator(self, req: CallElevator.Request, res: CallElevator.Response) -> CallElevator.Response:
         result = self.sim.request_elevator(int(req.floor))

@@ -1,0 +1,173 @@
+"""safety_node: the robot cell's intrusion levels and graded reactions (lecture 3.1).
+
+Classifies the cell's safety sensors (light curtains at the fence openings,
+pressure mats, NOT-AUS buttons; rki_msgs/SafetySensors) into the lecture's
+three levels (the outer surroundings of the cell, the inside of the cell, the
+working area or the robot's immediate vicinity) and publishes the reaction
+as rki_msgs/SafetyState: warning, reduced speed, protective stop, or the
+NOT-AUS shutdown, which latches until acknowledged (std_srvs/Trigger
+``acknowledge``, refused while anyone is in the cell or a button is pressed).
+A sensor whose newest sample is older than ``timeout`` and contradictory
+sensors count as the more dangerous case and are named. The core is
+``rki_manipulator.core.safety.SafetyMonitor``.
+"""
+from __future__ import annotations
+
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
+from rki_msgs.msg import SafetySensors, SafetyState
+from std_msgs.msg import Bool
+from std_srvs.srv import Trigger
+
+from rki_manipulator.core.errors import RkiError
+from rki_manipulator.core.safety import (Reaction, SafetyConfig, SafetyMonitor, SensorKind, SensorReading,
+                                          SensorSpec, Zone)
+from rki_manipulator.ros_params import Param, declare_all
+from rki_manipulator.spin import run_node
+
+PARAMS = [
+    Param("sensor_names", ["curtain_opening", "mat_outer", "mat_cell", "mat_work", "estop"],
+          "Names of the cell's safety sensors, as in rki_msgs/SafetySensors.", read_only=True),
+    Param("sensor_kinds", ["light_curtain", "pressure_mat", "pressure_mat", "pressure_mat", "estop"],
+          "Kind of each sensor: light_curtain, pressure_mat or estop.", read_only=True),
+    Param("sensor_zones", ["cell", "outer", "cell", "working", "cell"],
+          "Zone each sensor watches: outer, cell or working (curtains: the zone behind the opening).",
+          read_only=True),
+    Param("timeout", 0.1, "A sensor silent for longer is treated as active [s]. Across processes the delivery "
+          "jitter must stay below it, or it stops the robot falsely.", 1e-3, 10.0, read_only=True),
+    Param("reduced_override", 0.2, "Speed override while someone is inside the cell (level 2) [-].", 0.01, 1.0,
+          read_only=True),
+    Param("resume_delay", 1.0, "A lower level must persist this long before speed rises again [s].", 1e-3, 60.0,
+          read_only=True),
+    Param("locate_grace", 0.5, "After a curtain clears, a mat must find the person within this time [s].",
+          1e-3, 60.0, read_only=True),
+    Param("entry_window", 5.0, "A cell mat pressed this soon after the curtain counts as a normal entry [s].",
+          1e-3, 600.0, read_only=True),
+    Param("check_period", 0.01, "Period of the silence check between sensor messages [s].", 1e-3, 1.0,
+          read_only=True),
+]
+KINDS = {"light_curtain": SensorKind.LIGHT_CURTAIN, "pressure_mat": SensorKind.PRESSURE_MAT,
+         "estop": SensorKind.EMERGENCY_STOP}
+ZONES = {"outer": Zone.OUTER, "cell": Zone.CELL, "working": Zone.WORKING}
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+def safety_config(names, kinds, zones, **kw) -> SafetyConfig:
+    """SafetyConfig from the parameter lists; ValueError naming the entry on a mistake."""
+    if not (len(names) == len(kinds) == len(zones)):
+        raise ValueError(f"sensor_names, sensor_kinds and sensor_zones need equal lengths, got "
+                         f"{len(names)}, {len(kinds)}, {len(zones)}")
+    specs = []
+    for i, (n, k, z) in enumerate(zip(names, kinds, zones)):
+        if k not in KINDS or z not in ZONES:
+            raise ValueError(f"sensor {i} '{n}': kind '{k}' must be one of {list(KINDS)}, zone '{z}' one of "
+                             f"{list(ZONES)}")
+        specs.append(SensorSpec(n, KINDS[k], ZONES[z]))
+    return SafetyConfig(tuple(specs), **kw)
+
+
+#: Core reactions -> rki_msgs/SafetyState constants.
+REACTIONS = {Reaction.NONE: SafetyState.REACTION_NONE, Reaction.WARNING: SafetyState.REACTION_WARNING,
+             Reaction.REDUCED_SPEED: SafetyState.REACTION_REDUCED_SPEED,
+             Reaction.PROTECTIVE_STOP: SafetyState.REACTION_PROTECTIVE_STOP, Reaction.SHUTDOWN: SafetyState.REACTION_STOP}
+
+
+def state_to_msg(state, stamp) -> SafetyState:
+    """The core SafetyState as rki_msgs/SafetyState."""
+    msg = SafetyState(level=int(state.level), reaction=REACTIONS[state.reaction], sensors=list(state.triggering),
+                      speed_override=float(state.speed_override), emergency_stop=bool(state.estop_latched),
+                      reason=state.reason)
+    msg.header.stamp = stamp
+    return msg
+
+
+class SafetyNode(Node):
+    """Publishes the safety state of the cell for the axis controller and the operators."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("safety", **kwargs)
+        p = self.params = declare_all(self, PARAMS)
+        try:
+            config = safety_config(p["sensor_names"], p["sensor_kinds"], p["sensor_zones"], timeout=p["timeout"],
+                                   reduced_override=p["reduced_override"], resume_delay=p["resume_delay"],
+                                   locate_grace=p["locate_grace"], entry_window=p["entry_window"])
+        except RkiError as exc:
+            raise ValueError(str(exc)) from exc
+        self.monitor = SafetyMonitor(config)
+        self.names = set(p["sensor_names"])
+        self.now = 0.0
+        self.software_estop = False
+        self.last = None
+        self.pub = self.create_publisher(SafetyState, "safety_state", RELIABLE)
+        self.create_subscription(SafetySensors, "safety_sensors", self._on_sensors, RELIABLE)
+        self.create_subscription(Bool, "emergency_stop", self._on_estop, RELIABLE)
+        self.create_service(Trigger, "acknowledge", self._on_acknowledge)
+        self.create_timer(p["check_period"], self._on_timer)
+
+    def _clock_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _on_sensors(self, msg: SafetySensors) -> None:
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if len(msg.names) != len(msg.active):
+            self.get_logger().error(f"safety_sensors refused: {len(msg.names)} names but {len(msg.active)} states",
+                                    throttle_duration_sec=1.0)
+            return
+        unknown = sorted(set(msg.names) - self.names)
+        if unknown:
+            self.get_logger().warning(f"safety_sensors: unknown sensors {unknown} ignored; configured: "
+                                      f"{sorted(self.names)}", throttle_duration_sec=10.0)
+        readings = [SensorReading(n, bool(a), t) for n, a in zip(msg.names, msg.active) if n in self.names]
+        if self.software_estop:
+            readings += [SensorReading(s.name, True, t) for s in self.monitor.config.sensors
+                         if s.kind is SensorKind.EMERGENCY_STOP]
+        self._evaluate(max(self.now, t), readings, msg.header.stamp)
+
+    def _on_estop(self, msg: Bool) -> None:
+        self.software_estop = bool(msg.data)
+        if msg.data:
+            self.get_logger().error("NOT-AUS pressed on 'emergency_stop'")
+
+    def _on_timer(self) -> None:
+        """Between messages: judge silence against the clock (simulated time with use_sim_time)."""
+        if self.last is None:  # start-up: stopped, not latched, until the sensors have reported once
+            waiting = SafetyState(level=3, reaction=SafetyState.REACTION_PROTECTIVE_STOP, speed_override=0.0,
+                                  reason="waiting for the first safety_sensors message: robot held")
+            waiting.header.stamp = self.get_clock().now().to_msg()
+            self.pub.publish(waiting)
+            return
+        t = max(self.now, self._clock_s())
+        if t > self.now:
+            self._evaluate(t, [], self.get_clock().now().to_msg())
+
+    def _evaluate(self, t: float, readings, stamp) -> None:
+        self.now = t
+        state = self.monitor.update(t, readings)
+        if self.last is None or (state.level, state.reaction, state.estop_latched) != \
+                (self.last.level, self.last.reaction, self.last.estop_latched):
+            text = (f"level {state.level}, reaction {state.reaction.name}, override {state.speed_override:.2f}: "
+                    f"{state.reason}")
+            if state.level >= 2:  # separate call sites: rclpy refuses two severities at one
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
+        self.last = state
+        self.pub.publish(state_to_msg(state, stamp))
+
+    def _on_acknowledge(self, _req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
+        result = self.monitor.acknowledge(self.now)
+        res.success, res.message = bool(result.accepted), result.reason
+        self.get_logger().info(f"acknowledge {'accepted' if result.accepted else 'refused'}: {result.reason}")
+        return res
+
+
+NODE_CLASS = SafetyNode
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``safety_node``."""
+    return run_node(SafetyNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

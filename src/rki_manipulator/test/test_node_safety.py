@@ -1,0 +1,95 @@
+"""Node tests of safety_node: sensor messages in, rki_msgs/SafetyState out, NOT-AUS acknowledgement."""
+from __future__ import annotations
+
+import pytest
+from rclpy.node import Node
+from rki_msgs.msg import SafetySensors, SafetyState
+from std_srvs.srv import Trigger
+
+from rki_manipulator.nodes.safety_node import RELIABLE, SafetyNode
+
+pytestmark = pytest.mark.ros
+NAMES = ["curtain_opening", "mat_outer", "mat_cell", "mat_work", "estop"]
+
+
+@pytest.fixture
+def cell(rclpy_context, spin_until):
+    from rclpy.parameter import Parameter
+    # sim time without /clock: the silence check runs on the message stamps alone
+    node = SafetyNode(context=rclpy_context, parameter_overrides=[Parameter("use_sim_time", value=True)])
+    probe = Node("probe", context=rclpy_context)
+    states: list[SafetyState] = []
+    probe.create_subscription(SafetyState, "safety_state", states.append, RELIABLE)
+    pub = probe.create_publisher(SafetySensors, "safety_sensors", RELIABLE)
+    client = probe.create_client(Trigger, "acknowledge")
+    assert spin_until([node, probe], lambda: pub.get_subscription_count() > 0, 5.0)
+
+    def send(t: float, **active) -> SafetyState:
+        msg = SafetySensors(names=NAMES, active=[bool(active.get(n, False)) for n in NAMES])
+        msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+        n = len(states)
+        pub.publish(msg)
+        assert spin_until([node, probe], lambda: len(states) > n and abs(
+            states[-1].header.stamp.sec + states[-1].header.stamp.nanosec * 1e-9 - t) < 1e-9, 5.0)
+        return states[-1]
+
+    def ack() -> Trigger.Response:
+        assert spin_until([node, probe], client.service_is_ready, 5.0)
+        future = client.call_async(Trigger.Request())
+        assert spin_until([node, probe], future.done, 5.0)
+        return future.result()
+    return node, send, ack, states, lambda: spin_until([node, probe], lambda: bool(states), 2.0)
+
+
+def test_start_up_holds_the_robot_until_the_sensors_report(rclpy_context, spin_until):
+    """Before any sensor message the published state is a protective stop (not a latched NOT-AUS)."""
+    node = SafetyNode(context=rclpy_context)
+    probe = Node("probe", context=rclpy_context)
+    states: list[SafetyState] = []
+    probe.create_subscription(SafetyState, "safety_state", states.append, RELIABLE)
+    assert spin_until([node, probe], lambda: bool(states), 3.0)
+    assert states[0].level == 3 and states[0].speed_override == 0.0 and not states[0].emergency_stop
+    assert "waiting" in states[0].reason
+
+
+def test_levels_follow_the_mats(cell):
+    """Nobody: level 0 at full speed; the working-area mat: level 3 and override 0, naming the mat."""
+    _, send, _, _, _ = cell
+    s = send(1.0)
+    assert s.level == 0 and s.speed_override == 1.0
+    s = send(1.005, curtain_opening=True)
+    assert s.level == 2 and 0.0 < s.speed_override < 1.0
+    s = send(1.010, mat_cell=True)
+    s = send(1.015, mat_work=True)
+    assert s.level == 3 and s.speed_override == 0.0 and "mat_work" in s.sensors
+    assert s.reaction == SafetyState.REACTION_PROTECTIVE_STOP and not s.emergency_stop
+
+
+def test_estop_latches_until_acknowledged_when_released(cell):
+    """The NOT-AUS latches; acknowledging while pressed is refused, after release accepted."""
+    _, send, ack, _, _ = cell
+    send(1.0)
+    s = send(1.005, estop=True)
+    assert s.emergency_stop and s.speed_override == 0.0 and s.reaction == SafetyState.REACTION_STOP
+    assert not ack().success
+    s = send(1.010)
+    assert s.emergency_stop, "released but not acknowledged: still latched"
+    assert ack().success
+    assert not send(1.015).emergency_stop
+
+
+def test_malformed_sensor_message_is_refused(cell, spin_until):
+    """A message whose names and states differ in length is refused; the node keeps answering."""
+    node, send, _, _, _ = cell
+    send(1.0)
+    bad = SafetySensors(names=NAMES, active=[False])
+    node._on_sensors(bad)  # the callback itself: no exception, nothing evaluated
+    assert node.now == pytest.approx(1.0)
+    assert send(1.005).level == 0
+
+
+def test_bad_sensor_configuration_stops_start_up(rclpy_context):
+    """Lists of different lengths or an unknown kind raise ValueError naming the problem."""
+    from rclpy.parameter import Parameter
+    with pytest.raises(ValueError, match="equal lengths"):
+        SafetyNode(context=rclpy_context, parameter_overrides=[Parameter("sensor_kinds", value=["estop"])])
