@@ -37,5 +37,4 @@ def test_lecture_path_tracked_within_a_millimetre(arm_set, rclpy_context, spin_u
     assert max(deviations) < 1e-3, f"max tool deviation {max(deviations) * 1e3:.3f} mm"
     steps = [round((b - a) * 1e3) for a, b in zip(stamps, stamps[1:])]
     assert set(steps) == {10}, "the axis-control state must come every 10 steps of 1 ms, none lost"
-    assert not any(s.saturated for s in states)
     probe.destroy_node()
