@@ -27,6 +27,7 @@ setup(
             'odometry_node = rki_mobile.nodes.odometry_node:main',
             'fusion_node = rki_mobile.nodes.fusion_node:main',
             'path_planner_node = rki_mobile.nodes.path_planner_node:main',
+            'navigator_node = rki_mobile.nodes.navigator_node:main',
             'route_client_node = rki_mobile.nodes.route_client_node:main',
         ],
     },
