@@ -24,7 +24,7 @@ from rki_msgs.msg import LandmarkArray
 from sensor_msgs.msg import Imu
 from std_msgs.msg import Int32
 
-from rki_mobile.conversions import pose_xy_yaw, yaw_of
+from rki_mobile.conversions import yaw_of
 from rki_mobile.core.ekf import EkfConfig, LocalizationEkf
 from rki_mobile.core.errors import InvalidInput, RkiError
 from rki_mobile.core.geometry2d import Pose2D
@@ -65,6 +65,8 @@ PARAMS = [
     Param("map_frame", "map", "Frame of the fused pose.", read_only=True),
     Param("base_frame", "base_link", "Child frame of the fused odometry.", read_only=True),
 ]
+#: (row, column) of the planar (x, y, θ) covariance -> index in the 6x6 row-major ROS layout.
+_COV_INDEX = [((i, j), 6 * a + b) for i, a in enumerate((0, 1, 5)) for j, b in enumerate((0, 1, 5))]
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
@@ -94,6 +96,11 @@ class FusionNode(Node):
         self._prev_odom: tuple[float, float, float, float] | None = None  # stamp, x, y, yaw
         self.now = 0.0
         self.rejected = 0
+        self._pose_msg = PoseWithCovarianceStamped()
+        self._pose_msg.header.frame_id = p["map_frame"]
+        self._odom_msg = OdometryMsg()
+        self._odom_msg.header.frame_id, self._odom_msg.child_frame_id = p["map_frame"], p["base_frame"]
+        self._cov = covariance_6x6(np.zeros((3, 3)))
         self.pose_pub = self.create_publisher(PoseWithCovarianceStamped, "pose", 10)
         self.odom_pub = self.create_publisher(OdometryMsg, "odometry/filtered", 10)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -177,19 +184,24 @@ class FusionNode(Node):
 
     # ------------------------------------------------------------------ outputs
     def _publish(self, stamp) -> None:
+        """Publish the fused pose (and its odometry, if anyone listens), reusing the message objects."""
         pose, cov = self.ekf.pose, self.ekf.pose_covariance
-        out = PoseWithCovarianceStamped()
+        out = self._pose_msg
         out.header.stamp = stamp
-        out.header.frame_id = self.params["map_frame"]
-        out.pose.pose = pose_xy_yaw(pose.x, pose.y, pose.theta)
-        out.pose.covariance = covariance_6x6(cov)
+        p = out.pose.pose
+        p.position.x, p.position.y = float(pose.x), float(pose.y)
+        p.orientation.z, p.orientation.w = math.sin(pose.theta / 2.0), math.cos(pose.theta / 2.0)
+        c = self._cov
+        for (i, j), k in _COV_INDEX:
+            c[k] = float(cov[i, j])
+        out.pose.covariance = c
         self.pose_pub.publish(out)
-        odom = OdometryMsg()
-        odom.header = out.header
-        odom.child_frame_id = self.params["base_frame"]
-        odom.pose = out.pose
-        odom.twist.twist.angular.z = float(self.ekf.state[4])
-        self.odom_pub.publish(odom)
+        if self.odom_pub.get_subscription_count() > 0:
+            odom = self._odom_msg
+            odom.header.stamp = stamp
+            odom.pose = out.pose
+            odom.twist.twist.angular.z = float(self.ekf.state[4])
+            self.odom_pub.publish(odom)
 
     def _publish_diagnostics(self) -> None:
         now = self.now
