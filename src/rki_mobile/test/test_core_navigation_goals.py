@@ -96,3 +96,28 @@ def test_object_goal_drives_to_a_free_point_near_the_object():
     end = nav.path[-1]
     assert np.hypot(*(end - (1.0, 3.0))) < 0.6
     assert gm.floor_maps[1].clearance(end)[0] >= gm.plan_radius - 1e-6
+
+
+def test_one_node_elevator_of_the_building_description_gives_two_legs():
+    """With the whole elevator as one node (topology_from_building), the route rides it between the cabin doors."""
+    from rki_mobile.core.topology import topology_from_building
+    desc = {
+        "regions": [{"name": f"Room{f}", "type": "room", "floor": f, "rect": [0, 0, 5, 4]} for f in (1, 2)]
+        + [{"name": f"Cab{f}", "type": "elevator", "floor": f, "rect": [5, 1, 7, 3]} for f in (1, 2)],
+        "doors": [{"name": f"D{f}", "regions": [f"Cab{f}", f"Room{f}"], "position": [5.0, 2.0], "width": 1.0}
+                  for f in (1, 2)],
+        "elevators": [{"name": "Lift", "regions": ["Cab1", "Cab2"], "delay": 5.0}],
+    }
+    topo = topology_from_building(desc, "toy.yaml")
+    _, maps = building()
+    nav = Navigator()
+    nav.update_pose(0.0, Pose2D(1.0, 2.0, 0.0))
+    calls: list[int] = []
+    gm = GoalManager(topo, maps, nav, lambda f: calls.append(f) or ElevatorCall(True, "", 5.0),
+                     lambda f, x, y: (f"Room{f}" if x < 5.0 else "Lift") if 0 <= x <= 7 and 0 <= y <= 4 else None)
+    st = gm.set_goal("Room2", 0.0, 1)
+    assert st.state == GoalState.DRIVING, st.reason
+    assert st.route == ("Room1", "Lift", "Room2")
+    assert [(leg.floor, leg.ride_to) for leg in gm.legs] == [(1, 2), (2, None)]
+    assert np.allclose(gm.legs[0].waypoints[-1], (6.0, 2.0))  # 1 m beyond the cabin door at x = 5
+    assert np.any(np.isclose(nav.path[:, 0], 5.0) & np.isclose(nav.path[:, 1], 2.0))

@@ -19,8 +19,12 @@ Elevator1 -> Corridor1 -> Room12) and the *geometric* path within one floor.
 * The route comes from :meth:`TopologicalMap.route`. It is cut into one *leg*
   per floor at each edge of type "elevator"; a leg's waypoints are the door
   points (``TopoEdge.via``) it crosses and its end (the cabin's node point, or
-  the goal). The model expected is one elevator-kind node per cabin and floor,
-  the ride being an "elevator" edge between two cabins on different floors.
+  the goal). Two elevator models are understood: one elevator-kind node per
+  cabin and floor, the ride being an "elevator" edge between two cabins on
+  different floors; or one node for the whole elevator (as
+  ``topology_from_building`` makes it, the lecture's "Fahrstuhl2"), entered
+  and left through "elevator" edges whose ``via`` is the cabin door of each
+  floor, the robot standing ``cabin_depth`` beyond the door during the ride.
 * Each leg is planned piecewise between its waypoints with a geometric planner
   (default: the visibility graph of lecture 2.4 on the map grown by the robot
   radius plus a safety margin), and driven by the :class:`Navigator`.
@@ -104,6 +108,8 @@ class GoalConfig:
         route_method: "shortest" or "dfs" (lecture 2.4).
         free_search_radius: How far a blocked start or goal point may be moved to free space [m].
         settle_time: Standstill in the cabin before the call [s].
+        cabin_depth: With one node per elevator: how far beyond its door the robot stops in
+            the cabin [m] (about half the cabin's depth).
         elevator_retry: Time between refused calls [s].
         elevator_attempts: Calls before giving up [1].
         elevator_timeout: Time allowed beyond the announced arrival [s].
@@ -119,6 +125,7 @@ class GoalConfig:
     route_method: str = "shortest"
     free_search_radius: float = 1.0
     settle_time: float = 0.5
+    cabin_depth: float = 1.0
     elevator_retry: float = 1.0
     elevator_attempts: int = 5
     elevator_timeout: float = 60.0
@@ -274,6 +281,12 @@ class GoalManager:
                         return q
         return None
 
+    def _into_cabin(self, edge: TopoEdge, outside: TopoNode) -> np.ndarray:
+        """Offset from a cabin door into the cabin [m]: away from the outside node's centre, 1 m."""
+        away = np.array(edge.via, dtype=float) - np.array([outside.x, outside.y], dtype=float)
+        n = float(np.hypot(*away))
+        return away / n * self.config.cabin_depth if n > 1e-9 else np.zeros(2)
+
     def _door_points(self, pmap: PolygonMap, via: np.ndarray, pa: np.ndarray, pb: np.ndarray,
                      width: float) -> list[np.ndarray]:
         """Points ``door_approach`` before, at and after a door, along the door's normal.
@@ -420,15 +433,39 @@ class GoalManager:
         legs: list[Leg] = []
         cur_nodes = [nodes[0]]
         pts: list[np.ndarray] = []
-        for a, b, e in zip(nodes[:-1], nodes[1:], edges):
+        for i, (a, b, e) in enumerate(zip(nodes[:-1], nodes[1:], edges)):
             na, nb = self.topology.nodes[a], self.topology.nodes[b]
-            if e.type == "elevator":
-                if na.kind != "elevator" or nb.kind != "elevator" or na.floor == nb.floor:
-                    raise InvalidInput(f"elevator edge {a}|{b}: expected two cabin nodes (kind elevator) on "
-                                       f"different floors, got {na.kind}@{na.floor} and {nb.kind}@{nb.floor}")
+            if e.type == "elevator" and na.kind == "elevator" and nb.kind == "elevator":
+                if na.floor == nb.floor:
+                    raise InvalidInput(f"elevator edge {a}|{b}: the two cabins are both on floor {na.floor}")
                 pts.append(np.array([na.x, na.y], dtype=float))
                 legs.append(Leg(na.floor, tuple(cur_nodes), np.array(pts), nb.floor))
                 cur_nodes, pts = [b], []
+                continue
+            if e.type == "elevator" and nb.kind == "elevator":
+                # One node for the whole elevator (the lecture's "Fahrstuhl2", as topology_from_building
+                # makes it): enter its cabin on this floor through the door ``via``, ride to the floor of
+                # the node after it, and leave there through the next edge's door.
+                if i + 2 >= len(nodes):
+                    raise InvalidInput(f"route ends inside the elevator {b}; goals are rooms or corridors")
+                after = self.topology.nodes[nodes[i + 2]]
+                if after.floor == na.floor:
+                    raise InvalidInput(f"elevator {b} entered and left on the same floor {na.floor}")
+                cabin = np.array(e.via, dtype=float) + self._into_cabin(e, na)
+                if e.via != (0.0, 0.0):
+                    pts.extend(self._door_points(self._map(na.floor), np.array(e.via, dtype=float),
+                                                 np.array([na.x, na.y]), cabin, e.width))
+                pts.append(cabin)
+                legs.append(Leg(na.floor, tuple(cur_nodes), np.array(pts), after.floor))
+                cur_nodes, pts = [b], []
+                continue
+            if e.type == "elevator" and na.kind == "elevator":
+                # leaving the elevator node: out through this floor's door ``via`` towards b
+                if e.via != (0.0, 0.0):
+                    start = np.array(e.via, dtype=float) + self._into_cabin(e, nb)
+                    pts.extend(self._door_points(self._map(nb.floor), np.array(e.via, dtype=float), start,
+                                                 np.array([nb.x, nb.y]), e.width))
+                cur_nodes.append(b)
                 continue
             if na.floor != nb.floor:
                 raise InvalidInput(f"edge {a}|{b} of type {e.type} joins floors {na.floor} and {nb.floor}")
