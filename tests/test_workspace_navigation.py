@@ -15,7 +15,7 @@ from rki_msgs.srv import PlanPath
 pytestmark = pytest.mark.ros
 WORLD = Path(__file__).resolve().parents[1] / "src" / "rki_sim_bridge" / "rki_sim_bridge" / "worlds" / "lecture_building.yaml"
 SENSOR = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
-GOAL = (4.0, 7.0)
+GOAL = (10.5, 7.2)  # just beyond Room23's 0.9 m door: the plan must pass it
 
 
 def pose(x, y) -> PoseStamped:
@@ -28,7 +28,7 @@ def test_room23_to_the_corridor_through_the_door(launched, rclpy_context, spin_u
     """The navigator drives the planned path out of Room23 into Corridor22 without a bumper contact."""
     launched(f"""
 nodes:
-  - {{name: mobile_sim, executable: mobile_sim_node, parameters: {{speed_factor: 2.0}}}}
+  - {{name: mobile_sim, executable: mobile_sim_node, parameters: {{speed_factor: 1.5}}}}
   - {{name: odometry, executable: odometry_node}}
   - {{name: fusion, executable: fusion_node, parameters: {{landmark_file: "{WORLD}", initial_pose: [9.0, 3.0, 1.5707963267948966], initial_floor: 2}}}}
   - {{name: path_planner, executable: path_planner_node}}
