@@ -26,6 +26,7 @@ setup(
         'console_scripts': [
             'rki_launch = rki_sim_bridge.launcher:main',
             'rki_carmen_import = rki_sim_bridge.carmen_import:main',
+            'rki_bag_plot = rki_sim_bridge.bag_plot:main',
             'mobile_sim_node = rki_sim_bridge.nodes.mobile_sim_node:main',
             'arm_sim_node = rki_sim_bridge.nodes.arm_sim_node:main',
             'bag_recorder_node = rki_sim_bridge.nodes.bag_recorder_node:main',
