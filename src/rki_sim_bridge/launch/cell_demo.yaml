@@ -12,7 +12,7 @@ nodes:
     parameters: {robot: kr160, start_path: lecture_test, move_duration: 2.0}
   - name: axis_control
     executable: axis_control_node
-    parameters: {robot: kr160, structure: axis_feedforward, use_safety: true}
+    parameters: {robot: kr160, structure: axis_feedforward, use_safety: true, safety_timeout: 0.2}
   - name: cell_sim
     executable: cell_sim_node
     parameters:
@@ -22,4 +22,5 @@ nodes:
       person_waypoints: [1.5, -3.0, 1.4, 0.0,   1.5, -0.8, 1.0, 2.0,   1.5, -3.0, 1.4, 0.0,   1.5, -6.4, 1.4, 0.0]
   - name: safety
     executable: safety_node
-    parameters: {use_sim_time: true}
+    # The clock comes from arm_sim, the sensors from cell_sim: judge silence within the sensor stream.
+    parameters: {use_sim_time: true, clock_check: false}

@@ -45,6 +45,10 @@ PARAMS = [
           1e-3, 600.0, read_only=True),
     Param("check_period", 0.01, "Period of the silence check between sensor messages [s].", 1e-3, 1.0,
           read_only=True),
+    Param("clock_check", True, "Also judge silence against the node's clock between messages. Keep it on a real "
+          "cell; in a simulation whose clock comes from another process, delivery jitter would look like silence, "
+          "so turn it off there: silence is then judged within the sensor stream, and a stream that stops "
+          "altogether is caught by the controller's safety_timeout.", read_only=True),
 ]
 KINDS = {"light_curtain": SensorKind.LIGHT_CURTAIN, "pressure_mat": SensorKind.PRESSURE_MAT,
          "estop": SensorKind.EMERGENCY_STOP}
@@ -102,7 +106,10 @@ class SafetyNode(Node):
         self.create_subscription(SafetySensors, "safety_sensors", self._on_sensors, RELIABLE)
         self.create_subscription(Bool, "emergency_stop", self._on_estop, RELIABLE)
         self.create_service(Trigger, "acknowledge", self._on_acknowledge)
-        self.create_timer(p["check_period"], self._on_timer)
+        if p["clock_check"]:
+            self.create_timer(p["check_period"], self._on_timer)
+        else:
+            self._waiting_timer = self.create_timer(p["check_period"], self._on_waiting)
 
     def _clock_s(self) -> float:
         return self.get_clock().now().nanoseconds * 1e-9
@@ -127,6 +134,13 @@ class SafetyNode(Node):
         self.software_estop = bool(msg.data)
         if msg.data:
             self.get_logger().error("NOT-AUS pressed on 'emergency_stop'")
+
+    def _on_waiting(self) -> None:
+        """Without the clock check: only announce the start-up hold until the sensors report."""
+        if self.last is None:
+            self._on_timer()
+        else:
+            self.destroy_timer(self._waiting_timer)
 
     def _on_timer(self) -> None:
         """Between messages: judge silence against the clock (simulated time with use_sim_time)."""
