@@ -1,7 +1,7 @@
 """Start-up and spinning of one node (shared by every ``*_node`` entry point).
 
-Each package carries its own copy of this small module so that it stands
-alone; keep the copies in rki_mobile, rki_manipulator and rki_sim_bridge alike.
+rki_manipulator carries a copy so that it does not depend on rki_mobile;
+rki_sim_bridge (which depends on both) uses this one. Keep the two alike.
 """
 from __future__ import annotations
 

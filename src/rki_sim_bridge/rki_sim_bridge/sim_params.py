@@ -73,7 +73,13 @@ def _leaves(cls: type, prefix: str = "", defaults: dict[str, Any] | None = None)
 
 
 def declare_dataclass(node: Node, cls: type, prefix: str = "", defaults: dict[str, Any] | None = None) -> Any:
-    """Declare a parameter per scalar field of dataclass ``cls`` and return the validated instance.
+    """Declare a parameter per scalar field of dataclass ``cls`` (sub-configs flattened) and build it.
+
+    Args:
+        node: The node to declare on.
+        cls: The config dataclass.
+        prefix: Parameter name prefix, e.g. ``"sim."``.
+        defaults: Full parameter names -> defaults that differ from the dataclass's.
 
     Raises:
         ValueError: A value of the wrong type, or one the dataclass rejects.
@@ -81,11 +87,8 @@ def declare_dataclass(node: Node, cls: type, prefix: str = "", defaults: dict[st
     values: dict[str, Any] = {}
     for name, default, description, kind in _leaves(cls, prefix, defaults or {}):
         desc = ParameterDescriptor(description=description, read_only=True, dynamic_typing=True)
-        values[name[len(prefix):]] = _cast(name, node.declare_parameter(name, default, desc).value, kind)
-    try:
-        return cls(**values)
-    except (InvalidConfig, ValueError) as exc:
-        raise ValueError(f"invalid parameter for {cls.__name__}: {exc}") from exc
+        values[name] = _cast(name, node.declare_parameter(name, default, desc).value, kind)
+    return _build(cls, values, prefix)
 
 
 def declare_sim_config(node: Node) -> SimConfig:
@@ -94,18 +97,7 @@ def declare_sim_config(node: Node) -> SimConfig:
     Raises:
         ValueError: A value is of the wrong type or outside what the core accepts.
     """
-    values: dict[str, Any] = {}
-    for name, default, description, kind in _leaves(SimConfig):
-        desc = ParameterDescriptor(description=description, read_only=True, dynamic_typing=True)
-        raw = node.declare_parameter(name, _ros_value(default), desc).value
-        values[name] = _cast(name, raw, kind)
-    return _build(SimConfig, values, "")
-
-
-def _ros_value(v: Any) -> Any:
-    if isinstance(v, float) and math.isinf(v):
-        return v  # rclpy carries inf in a double parameter
-    return v
+    return declare_dataclass(node, SimConfig, "", NODE_DEFAULTS)
 
 
 def _cast(name: str, raw: Any, kind: type) -> Any:
@@ -138,8 +130,8 @@ def _build(cls: type, values: dict[str, Any], prefix: str) -> Any:
             kwargs[f.name] = values[prefix + f.name]
     try:
         return cls(**kwargs)
-    except InvalidConfig as exc:
-        raise ValueError(f"invalid simulator parameter ({prefix or 'top level'}): {exc}") from exc
+    except (InvalidConfig, ValueError) as exc:  # InvalidConfig is a ValueError; so are other cores' errors
+        raise ValueError(f"invalid parameter ({prefix or 'top level'}): {exc}") from exc
 
 
 # ---------------------------------------------------------------- documentation

@@ -57,9 +57,9 @@ def stamp_s(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
-def _zone(z: Zone) -> int:
-    return {"collision": AvoidanceStateMsg.ZONE_COLLISION, "core": AvoidanceStateMsg.ZONE_CORE,
-            "ring": AvoidanceStateMsg.ZONE_RING}.get(z.name.lower(), AvoidanceStateMsg.ZONE_OUTER)
+#: Core zones -> rki_msgs/AvoidanceState constants.
+ZONES = {Zone.COLLISION: AvoidanceStateMsg.ZONE_COLLISION, Zone.CORE: AvoidanceStateMsg.ZONE_CORE,
+         Zone.RING: AvoidanceStateMsg.ZONE_RING, Zone.OUTER: AvoidanceStateMsg.ZONE_OUTER}
 
 
 class NavigatorNode(Node):
@@ -178,9 +178,10 @@ class NavigatorNode(Node):
         cmd = Twist()
         cmd.linear.x, cmd.angular.z = float(s.v), float(s.omega)
         self.cmd_pub.publish(cmd)
-        out = AvoidanceStateMsg(zone=_zone(s.zone), distance=float(s.d), bearing=float(s.bearing), weight=float(s.lam),
+        out = AvoidanceStateMsg(zone=ZONES[s.zone], distance=float(s.d), bearing=float(s.bearing), weight=float(s.lam),
                                 source="", blocked=bool(s.blocked))
-        out.header.stamp.sec, out.header.stamp.nanosec = int(self.now), int(round((self.now % 1.0) * 1e9)) % 1_000_000_000
+        ns = int(round(self.now * 1e9))
+        out.header.stamp.sec, out.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
         out.header.frame_id = "base_link"
         out.cmd_avoid.linear.x, out.cmd_avoid.angular.z = float(s.v_avoid), float(s.omega_avoid)
         out.cmd_path.linear.x, out.cmd_path.angular.z = float(s.v_path), float(s.omega_path)

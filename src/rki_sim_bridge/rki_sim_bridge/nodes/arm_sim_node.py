@@ -31,9 +31,9 @@ from rki_manipulator.core.control import CommandMode, default_drives
 from rki_manipulator.core.model import load_robot
 from rki_sim_bridge.arm_core.arm_sim import ArmSim, ArmSimConfig
 from rki_sim_bridge.conversions import stamp
-from rki_sim_bridge.ros_params import Param, declare_all
+from rki_mobile.ros_params import Param, declare_all
 from rki_sim_bridge.sim_params import declare_dataclass
-from rki_sim_bridge.spin import run_node
+from rki_mobile.spin import run_node
 
 PARAMS = [
     Param("robot", "kr160", "Robot table (lecture_3dof, stanford, puma560, kr160, or a YAML path); the plant is "

@@ -25,8 +25,8 @@ from rki_sim_bridge.bags import Bag, OfferedQos, PlaybackSchedule, RawMessage, a
 from rki_sim_bridge.bags import parse_remappings, select_topics
 from rki_sim_bridge.bags.errors import BagError, UnknownMessageTypeError
 from rki_sim_bridge.nodes.bag_recorder_node import message_class
-from rki_sim_bridge.ros_params import Param, declare_all
-from rki_sim_bridge.spin import run_node
+from rki_mobile.ros_params import Param, declare_all
+from rki_mobile.spin import run_node
 
 PARAMS = [
     Param("bag", "", "Bag to play: a rosbag2 directory (metadata.yaml + .mcap) or one .mcap file. Missing or "

@@ -26,8 +26,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from rki_sim_bridge.bags import BagSummary, BagWriter, OfferedQos, SplitPolicy, TypeRegistry
 from rki_sim_bridge.bags.errors import BagError, UnknownMessageTypeError
-from rki_sim_bridge.ros_params import Param, declare_all
-from rki_sim_bridge.spin import run_node
+from rki_mobile.ros_params import Param, declare_all
+from rki_mobile.spin import run_node
 
 PARAMS = [
     Param("output", "", "Bag directory to create; '' (the default) makes rosbag2_YYYY_MM_DD-HH_MM_SS in the "

@@ -24,8 +24,8 @@ from rki_manipulator.core.model import load_robot
 from rki_manipulator.core.trajectory import cartesian_to_joint, lecture_test_path, smooth_timing
 from rki_sim_bridge.arm_core.cell import PersonModel, SensorFault, Waypoint, build_cell
 from rki_sim_bridge.conversions import stamp
-from rki_sim_bridge.ros_params import Param, declare_all
-from rki_sim_bridge.spin import run_node
+from rki_mobile.ros_params import Param, declare_all
+from rki_mobile.spin import run_node
 
 PARAMS = [
     Param("robot", "kr160", "Robot table; the fence lies beyond its reach.", read_only=True),

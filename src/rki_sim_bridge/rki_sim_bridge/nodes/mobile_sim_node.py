@@ -29,9 +29,9 @@ from rki_sim_bridge.core.geometry import Pose2D
 from rki_sim_bridge.core.sim import (BumperSample, EncoderSample, GroundTruth, GyroSample, LandmarkSample,
                                      LaserScanSample, MobileSim, SonarSample)
 from rki_sim_bridge.core.world import load_world
-from rki_sim_bridge.ros_params import Param, declare_all
+from rki_mobile.ros_params import Param, declare_all
 from rki_sim_bridge.sim_params import declare_sim_config
-from rki_sim_bridge.spin import run_node
+from rki_mobile.spin import run_node
 
 PARAMS = [
     Param("world", "lecture_building", "World: a shipped world (lecture_building, coverage_world) or a YAML path. "

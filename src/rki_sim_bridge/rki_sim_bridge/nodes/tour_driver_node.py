@@ -16,8 +16,8 @@ from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
 
 from rki_sim_bridge.nodes.mobile_sim_node import COMMAND
-from rki_sim_bridge.ros_params import Param, declare_all
-from rki_sim_bridge.spin import run_node
+from rki_mobile.ros_params import Param, declare_all
+from rki_mobile.spin import run_node
 
 PARAMS = [
     Param("waypoints", [10.5, 4.5, 10.5, 7.0, 4.0, 7.0], "Waypoints x0, y0, x1, y1, ... in the map frame [m].",
