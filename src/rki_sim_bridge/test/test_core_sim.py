@@ -110,6 +110,8 @@ def test_elevator_moves_robot_between_floors_after_delay():
     sim.step(7.9)
     assert sim.floor == 2 and sim.in_elevator_ride
     assert not sim.set_cmd(0.5, 0.0).accepted
+    standstill = sim.set_cmd(0.0, 0.0)
+    assert standstill.accepted and not standstill.reason
     sim.step(0.2)
     gt = sim.sample_ground_truth()
     c1 = sim.world.region("Elevator1").centroid

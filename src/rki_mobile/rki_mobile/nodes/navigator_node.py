@@ -11,24 +11,37 @@ stop it; a way blocked for longer than ``blocked_time`` is announced on
 state. The core is ``rki_mobile.core.navigation.Navigator``; this node steps
 it on every pose and every range scan (so a new obstacle in the collision
 zone is answered with the scan that shows it) and publishes its decision.
+
+Goals (the lecture's "Zielvorgabemodul", ``rki_mobile.core.navigation.GoalManager``):
+the ``navigate_to`` service takes a room, an object of the semantic map
+("Paul's table") or a pose; the node takes the topological route from
+``topo_graph``, plans each floor's leg on ``world_map`` (visibility graph on
+the grown map), drives it, calls the elevator through ``call_elevator``
+between floors, replans around an obstacle that blocks the way, and reports
+progress and the outcome on ``navigation_status``. A path on ``plan``
+replaces a running goal.
 """
 from __future__ import annotations
 
 import math
 
 import numpy as np
-from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
+from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from rki_msgs.msg import AvoidanceState as AvoidanceStateMsg, BumperState, PolygonMap, RangeRing
+from rki_msgs.msg import (AvoidanceState as AvoidanceStateMsg, BumperState, MapPolygon, NavigationStatus,
+                          PolygonMap, RangeRing, TopoGraph)
+from rki_msgs.srv import CallElevator, NavigateTo
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32, String
 
-from rki_mobile.conversions import yaw_of
-from rki_mobile.core.errors import RkiError
+from rki_mobile.conversions import map_from_msg, pose_xy_yaw, yaw_of
+from rki_mobile.core.errors import RkiError, UnknownName
 from rki_mobile.core.geometry2d import Pose2D
-from rki_mobile.core.navigation import MapFilter, Navigator, NavigatorConfig, Zone, laser_readings, sonar_readings
+from rki_mobile.core.navigation import (ElevatorCall, GoalConfig, GoalManager, GoalPose, GoalState, MapFilter,
+                                        Navigator, NavigatorConfig, Zone, laser_readings, sonar_readings)
+from rki_mobile.core.planning import PLANNERS
 from rki_mobile.nodes.fusion_node import LATCHED
 from rki_mobile.nodes.path_planner_node import maps_from_polygon_msg
 from rki_mobile.nodes.topology_node import GRAPH_QOS
@@ -49,6 +62,18 @@ PARAMS = [
           read_only=True),
     Param("use_map_filter", True, "Ignore echoes the world map explains (avoid only unmapped obstacles).",
           read_only=True),
+    Param("robot_radius", 0.25, "Goals: the robot's footprint radius R [m].", 0.01, 5.0, read_only=True),
+    Param("plan_margin", 0.1, "Goals: clearance of planned legs beyond R [m] (R + margin <= half the narrowest "
+          "door).", 0.0, 5.0, read_only=True),
+    Param("planner", "visibility", "Goals: geometric planner of each leg (a name of rki_mobile's PLANNERS).",
+          read_only=True),
+    Param("route_method", "shortest", "Goals: topological route method, shortest or dfs.", read_only=True),
+    Param("max_replans", 3, "Goals: replans per leg around a blocking obstacle before the goal fails.", 0, 100,
+          read_only=True),
+    Param("elevator_timeout", 60.0, "Goals: time allowed beyond the elevator's announced arrival [s].", 1.0,
+          3600.0, read_only=True),
+    Param("status_rate", 5.0, "Goals: rate of navigation_status while a goal runs [Hz].", 0.1, 100.0,
+          read_only=True),
 ]
 COMMAND = 1  # cmd_vel: only the newest command matters
 
@@ -62,8 +87,29 @@ ZONES = {Zone.COLLISION: AvoidanceStateMsg.ZONE_COLLISION, Zone.CORE: AvoidanceS
          Zone.RING: AvoidanceStateMsg.ZONE_RING, Zone.OUTER: AvoidanceStateMsg.ZONE_OUTER}
 
 
+#: Goal manager states -> rki_msgs/NavigationStatus constants.
+GOAL_STATES = {GoalState.IDLE: NavigationStatus.STATE_IDLE, GoalState.DRIVING: NavigationStatus.STATE_DRIVING,
+               GoalState.SETTLING: NavigationStatus.STATE_ELEVATOR, GoalState.RIDING: NavigationStatus.STATE_ELEVATOR,
+               GoalState.REACHED: NavigationStatus.STATE_REACHED, GoalState.FAILED: NavigationStatus.STATE_FAILED}
+
+
+def regions_from_polygon_msg(msg: PolygonMap) -> list[tuple[str, int, np.ndarray]]:
+    """(name, floor, polygon (K, 2)) of every named region of the world map."""
+    return [(p.name, int(p.floor), np.array([(v.x, v.y) for v in p.vertices], dtype=float))
+            for p in msg.polygons if p.kind == MapPolygon.KIND_REGION and p.name and len(p.vertices) >= 3]
+
+
+def point_in_polygon(x: float, y: float, poly: np.ndarray) -> bool:
+    """Even-odd rule; points on the boundary count as inside of one of the two neighbours."""
+    a, b = poly, np.roll(poly, -1, axis=0)
+    cross = (a[:, 1] > y) != (b[:, 1] > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        xs = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
+    return bool(np.count_nonzero(cross & (x < xs)) % 2)
+
+
 class NavigatorNode(Node):
-    """Publishes cmd_vel from the plan, the pose and the range sensors."""
+    """Publishes cmd_vel from the plan or a goal, the pose and the range sensors."""
 
     def __init__(self, **kwargs) -> None:
         super().__init__("navigator", **kwargs)
@@ -73,10 +119,28 @@ class NavigatorNode(Node):
         self.nav = Navigator(NavigatorConfig(v_max=p["v_max"], omega_max=p["omega_max"],
                                              blocked_time=p["blocked_time"], wait_time=p["wait_time"],
                                              announcement=p["announcement"]))
+        if p["planner"] not in PLANNERS:
+            raise ValueError(f"planner '{p['planner']}' unknown; valid: {', '.join(PLANNERS)}")
+        if p["route_method"] not in ("shortest", "dfs"):
+            raise ValueError(f"route_method must be shortest or dfs, got '{p['route_method']}'")
+        self.goal_config = GoalConfig(robot_radius=p["robot_radius"], plan_margin=p["plan_margin"],
+                                      planner=p["planner"], route_method=p["route_method"],
+                                      max_replans=p["max_replans"], elevator_timeout=p["elevator_timeout"],
+                                      elevator_retry=0.25, elevator_attempts=20)
         self.maps = {}
+        self.regions: list[tuple[str, int, np.ndarray]] = []
+        self.topo = None
         self.floor = None
         self.now = 0.0
         self.last_mode = None
+        self.goal: GoalManager | None = None      # set while a goal is active
+        self.goal_status = None
+        self.goal_published = 0                    # paths of the goal manager published so far
+        self.goal_last = None                      # (floor, x, y) for the distance driven
+        self.goal_distance = 0.0
+        self.route_index = 0
+        self._elevator_future = None
+        self._elevator_floor = None
         self.cmd_pub = self.create_publisher(Twist, "cmd_vel", COMMAND)
         self.state_pub = self.create_publisher(AvoidanceStateMsg, "avoidance_state", 10)
         self.announce_pub = self.create_publisher(String, "announcement", 10)
@@ -87,6 +151,12 @@ class NavigatorNode(Node):
         self.create_subscription(BumperState, "bumper", self._on_bumper, qos_profile_sensor_data)
         self.create_subscription(PolygonMap, "world_map", self._on_world_map, GRAPH_QOS)
         self.create_subscription(Int32, "floor", self._on_floor, LATCHED)
+        self.create_subscription(TopoGraph, "topo_graph", self._on_topo_graph, GRAPH_QOS)
+        self.status_pub = self.create_publisher(NavigationStatus, "navigation_status", 10)
+        self.goal_path_pub = self.create_publisher(Path, "goal_path", GRAPH_QOS)
+        self.elevator = self.create_client(CallElevator, "call_elevator")
+        self.create_service(NavigateTo, "navigate_to", self._on_navigate_to)
+        self.create_timer(1.0 / p["status_rate"], self._publish_status)
 
     # ------------------------------------------------------------------ inputs
     def _warn(self, what: str, exc: Exception) -> None:
@@ -98,7 +168,16 @@ class NavigatorNode(Node):
         except RkiError as exc:
             self._warn("world_map", exc)
             return
+        self.regions = regions_from_polygon_msg(msg)
         self._apply_map_filter()
+
+    def _on_topo_graph(self, msg: TopoGraph) -> None:
+        try:
+            self.topo = map_from_msg(msg)
+        except RkiError as exc:
+            self._warn("topo_graph", exc)
+            return
+        self.get_logger().info(f"topological map: {len(self.topo.nodes)} nodes, {len(self.topo.edges)} edges")
 
     def _on_floor(self, msg: Int32) -> None:
         self.floor = int(msg.data)
@@ -111,6 +190,12 @@ class NavigatorNode(Node):
 
     def _on_plan(self, msg: Path) -> None:
         path = np.array([[ps.pose.position.x, ps.pose.position.y] for ps in msg.poses], dtype=float)
+        if self.goal is not None and self.goal.state not in (GoalState.REACHED, GoalState.FAILED):
+            self.get_logger().warning(f"goal '{self.goal.goal_text}' cancelled: a path arrived on 'plan'")
+            self.goal.reason = "cancelled by a path on 'plan'"
+            self.goal.state = GoalState.FAILED
+            self._publish_status()
+        self.goal = None
         try:
             self.nav.set_path(path, self.maps.get(self.floor), stamp=self.now)
         except RkiError as exc:
@@ -118,6 +203,139 @@ class NavigatorNode(Node):
             self._step(self.now)
             return
         self.get_logger().info(f"following a plan of {len(path)} poses")
+
+    # ------------------------------------------------------------------ goals
+    def _locate(self, floor: int, x: float, y: float) -> str | None:
+        """The topological node containing (x, y): the world map's region there, else the nearest node."""
+        for name, f, poly in self.regions:
+            if f == floor and self.topo is not None and name in self.topo.nodes and point_in_polygon(x, y, poly):
+                return name
+        best, name = math.inf, None
+        for n in (self.topo.nodes.values() if self.topo is not None else ()):
+            if n.floor == floor and math.hypot(n.x - x, n.y - y) < best:
+                best, name = math.hypot(n.x - x, n.y - y), n.name
+        return name
+
+    def _call_elevator(self, floor: int) -> ElevatorCall:
+        """GoalManager's elevator callback, made asynchronous: the manager retries until the answer is in."""
+        fut = self._elevator_future
+        if fut is None or self._elevator_floor != floor:
+            if not self.elevator.service_is_ready():
+                return ElevatorCall(False, "service 'call_elevator' is not available", math.nan)
+            self._elevator_future = self.elevator.call_async(CallElevator.Request(floor=int(floor)))
+            self._elevator_floor = floor
+            return ElevatorCall(False, "call sent, waiting for the answer", math.nan)
+        if not fut.done():
+            return ElevatorCall(False, "waiting for the answer of 'call_elevator'", math.nan)
+        self._elevator_future = None
+        res = fut.result()
+        if res is None:
+            return ElevatorCall(False, "call_elevator failed without an answer", math.nan)
+        if res.error_code != CallElevator.Response.ERROR_NONE:
+            return ElevatorCall(False, f"elevator refused (code {res.error_code}): {res.error_message}", math.nan)
+        return ElevatorCall(True, "", self.now + float(res.eta))
+
+    def _on_navigate_to(self, req: NavigateTo.Request, res: NavigateTo.Response) -> NavigateTo.Response:
+        def refuse(code: int, text: str) -> NavigateTo.Response:
+            res.error_code, res.error_message = code, text
+            self.get_logger().error(f"goal refused: {text}")
+            return res
+        if self.topo is None:
+            return refuse(res.ERROR_INVALID_INPUT, "no topological map yet (topo_graph)")
+        if not self.maps:
+            return refuse(res.ERROR_INVALID_INPUT, "no world map yet (world_map)")
+        if self.floor is None:
+            return refuse(res.ERROR_INVALID_INPUT, "the robot's floor is unknown yet (floor)")
+        if self.nav.pose is None:
+            return refuse(res.ERROR_INVALID_INPUT, "no robot pose yet (pose)")
+        if self.goal is not None and self.goal.state in (GoalState.SETTLING, GoalState.RIDING):
+            return refuse(res.ERROR_BUSY, f"riding the elevator for goal '{self.goal.goal_text}'; "
+                                          "a new goal is taken after the ride")
+        if req.target:
+            target = req.target
+            try:
+                self.topo.resolve(target)
+            except UnknownName as exc:
+                return refuse(res.ERROR_UNKNOWN_TARGET, str(exc))
+        else:
+            x, y = req.pose.pose.position.x, req.pose.pose.position.y
+            if not (math.isfinite(x) and math.isfinite(y)):
+                return refuse(res.ERROR_INVALID_INPUT, f"goal pose must be finite, got ({x}, {y})")
+            target = GoalPose(float(x), float(y), int(req.floor))
+        if self.goal is not None and self.goal.state not in (GoalState.REACHED, GoalState.FAILED):
+            self.get_logger().warning(f"goal '{self.goal.goal_text}' replaced by '{target}'")
+        gm = GoalManager(self.topo, self.maps, self.nav, self._call_elevator, locate=self._locate,
+                         config=self.goal_config)
+        status = gm.set_goal(target, self.now, self.floor)
+        if gm.state == GoalState.FAILED:
+            self.nav.clear_path()
+            code = res.ERROR_INVALID_INPUT if "finite" in gm.reason or "outside" in gm.reason \
+                else res.ERROR_UNREACHABLE
+            return refuse(code, gm.reason)
+        self.goal, self.goal_status, self.goal_published = gm, status, 0
+        self.goal_distance, self.goal_last, self.route_index = 0.0, None, 0
+        self._elevator_future = None
+        res.error_code, res.route = res.ERROR_NONE, list(gm.route)
+        self.get_logger().info(f"goal '{target}': route {' -> '.join(gm.route)}")
+        self._publish_goal_paths()
+        self._publish_status()
+        return res
+
+    def _publish_goal_paths(self) -> None:
+        gm = self.goal
+        while gm is not None and self.goal_published < len(gm.planned):
+            floor, path = gm.planned[self.goal_published]
+            self.goal_published += 1
+            msg = Path()
+            msg.header.frame_id = "map"
+            ns = int(round(self.now * 1e9))
+            msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+            for x, y in path:
+                ps = PoseStamped()
+                ps.header = msg.header
+                ps.pose = pose_xy_yaw(float(x), float(y), 0.0)
+                msg.poses.append(ps)
+            self.goal_path_pub.publish(msg)
+            self.get_logger().info(f"leg path on floor {floor}: {len(path)} poses")
+
+    def _track_goal(self, status) -> None:
+        pose = self.nav.pose
+        if pose is not None and self.floor is not None:
+            if self.goal_last is not None and self.goal_last[0] == self.floor:
+                self.goal_distance += math.hypot(pose.x - self.goal_last[1], pose.y - self.goal_last[2])
+            self.goal_last = (self.floor, pose.x, pose.y)
+            here = self._locate(self.floor, pose.x, pose.y)
+            route = self.goal.route
+            if here in route[self.route_index:]:
+                self.route_index = route.index(here, self.route_index)
+        old = self.goal_status
+        self.goal_status = status
+        if old is None or old.state != status.state or old.leg != status.leg:
+            text = f"goal '{status.goal}': {status.state.value}"
+            if status.state == GoalState.FAILED:
+                self.get_logger().error(f"{text}: {status.reason}")
+            else:
+                self.get_logger().info(f"{text} ({status.message})")
+            self._publish_status()
+
+    def _publish_status(self) -> None:
+        gm, st = self.goal, self.goal_status
+        if gm is None or st is None:
+            return
+        msg = NavigationStatus()
+        ns = int(round(self.now * 1e9))
+        msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+        msg.header.frame_id = "map"
+        msg.state = GOAL_STATES[gm.state]
+        if gm.state == GoalState.DRIVING and st.nav is not None and st.nav.blocked:
+            msg.state = NavigationStatus.STATE_BLOCKED
+        msg.goal = gm.goal_text
+        msg.route = list(gm.route)
+        msg.route_index = int(self.route_index)
+        msg.distance_driven = float(self.goal_distance)
+        msg.distance_remaining = float(st.remaining) if math.isfinite(st.remaining) else 0.0
+        msg.message = gm.reason if gm.state == GoalState.FAILED else st.message
+        self.status_pub.publish(msg)
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
         t = stamp_s(msg)
@@ -169,14 +387,24 @@ class NavigatorNode(Node):
         if not math.isfinite(t):
             return
         self.now = max(self.now, t)
+        goal_active = self.goal is not None and self.goal.state not in (GoalState.REACHED, GoalState.FAILED)
         try:
-            s = self.nav.step(self.now)
+            if goal_active:
+                status = self.goal.step(self.now, self.floor if self.floor is not None else 0)
+                s = status.nav
+                v, omega = status.v, status.omega
+            else:
+                s = self.nav.step(self.now)
+                v, omega = s.v, s.omega
         except RkiError as exc:
             self._warn("step", exc)
             self.cmd_pub.publish(Twist())
             return
+        if goal_active:
+            self._track_goal(status)
+            self._publish_goal_paths()
         cmd = Twist()
-        cmd.linear.x, cmd.angular.z = float(s.v), float(s.omega)
+        cmd.linear.x, cmd.angular.z = float(v), float(omega)
         self.cmd_pub.publish(cmd)
         out = AvoidanceStateMsg(zone=ZONES[s.zone], distance=float(s.d), bearing=float(s.bearing), weight=float(s.lam),
                                 source="", blocked=bool(s.blocked))

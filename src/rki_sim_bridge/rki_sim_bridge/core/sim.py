@@ -376,7 +376,8 @@ class MobileSim:
 
         Non-finite or absurd commands are rejected and the previous command stays in
         force (and times out as usual); out-of-limit commands are clamped. During an
-        elevator ride commands are refused.
+        elevator ride commands are refused, except a standstill command (0, 0),
+        which is what the drive does anyway.
 
         Args:
             v: Linear velocity [m/s].
@@ -387,6 +388,8 @@ class MobileSim:
             What will be tracked and, if changed or rejected, why.
         """
         if self._ride is not None:
+            if v == 0.0 and omega == 0.0:
+                return CommandResult(True, 0.0, 0.0, "")
             return CommandResult(False, 0.0, 0.0, "elevator ride in progress; the drive is "
                                  "locked until arrival")
         stamp = self.time if t is None else t

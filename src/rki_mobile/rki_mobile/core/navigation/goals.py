@@ -281,11 +281,36 @@ class GoalManager:
                         return q
         return None
 
-    def _into_cabin(self, edge: TopoEdge, outside: TopoNode) -> np.ndarray:
-        """Offset from a cabin door into the cabin [m]: away from the outside node's centre, 1 m."""
-        away = np.array(edge.via, dtype=float) - np.array([outside.x, outside.y], dtype=float)
-        n = float(np.hypot(*away))
-        return away / n * self.config.cabin_depth if n > 1e-9 else np.zeros(2)
+    def _into_cabin(self, edge: TopoEdge, outside: TopoNode, pmap: PolygonMap | None = None) -> np.ndarray:
+        """Offset from a cabin door into the cabin [m], ``cabin_depth`` long.
+
+        Along the door's normal (from its two jambs in ``pmap``), on the side away
+        from the outside node; without jambs, away from the outside node's point
+        (which is only right when that node lies in front of the door, not for a
+        long corridor).
+        """
+        via = np.array(edge.via, dtype=float)
+        away = via - np.array([outside.x, outside.y], dtype=float)
+        n = self._door_normal(pmap, via, edge.width) if pmap is not None else None
+        if n is not None:
+            return (n if float(np.dot(n, away)) >= 0.0 else -n) * self.config.cabin_depth
+        norm = float(np.hypot(*away))
+        return away / norm * self.config.cabin_depth if norm > 1e-9 else np.zeros(2)
+
+    @staticmethod
+    def _door_normal(pmap: PolygonMap, via: np.ndarray, width: float) -> np.ndarray | None:
+        """Unit normal of the door line through the two wall ends (jambs) nearest to ``via``, or None."""
+        ends = np.vstack((pmap.walls[:, :2], pmap.walls[:, 2:])) if len(pmap.walls) else np.zeros((0, 2))
+        reach = (width / 2.0 if width > 0 else 0.6) + 0.1
+        d = np.hypot(*(ends - via).T) if len(ends) else np.zeros(0)
+        near = ends[d < reach]
+        if len(near) < 2:
+            return None
+        j = near[np.argsort(np.hypot(*(near - via).T))[:2]]
+        t = j[1] - j[0]
+        if float(np.hypot(*t)) < 1e-9:
+            return None
+        return np.array([-t[1], t[0]]) / float(np.hypot(*t))
 
     def _door_points(self, pmap: PolygonMap, via: np.ndarray, pa: np.ndarray, pb: np.ndarray,
                      width: float) -> list[np.ndarray]:
@@ -295,15 +320,9 @@ class GoalManager:
         robot then crosses the door straight instead of cutting past a jamb.
         Without two jambs nearby, or if an approach point is not free, only ``via``.
         """
-        ends = np.vstack((pmap.walls[:, :2], pmap.walls[:, 2:])) if len(pmap.walls) else np.zeros((0, 2))
-        reach = (width / 2.0 if width > 0 else 0.6) + 0.1
-        d = np.hypot(*(ends - via).T) if len(ends) else np.zeros(0)
-        near = ends[d < reach]
-        if len(near) < 2:
+        n = self._door_normal(pmap, via, width)
+        if n is None:
             return [via]
-        j = near[np.argsort(np.hypot(*(near - via).T))[:2]]
-        t = j[1] - j[0]
-        n = np.array([-t[1], t[0]]) / max(float(np.hypot(*t)), 1e-9)
         if float(np.dot(pb - pa, n)) < 0.0:
             n = -n
         out = [via - self.config.door_approach * n, via, via + self.config.door_approach * n]
@@ -451,7 +470,7 @@ class GoalManager:
                 after = self.topology.nodes[nodes[i + 2]]
                 if after.floor == na.floor:
                     raise InvalidInput(f"elevator {b} entered and left on the same floor {na.floor}")
-                cabin = np.array(e.via, dtype=float) + self._into_cabin(e, na)
+                cabin = np.array(e.via, dtype=float) + self._into_cabin(e, na, self._map(na.floor))
                 if e.via != (0.0, 0.0):
                     pts.extend(self._door_points(self._map(na.floor), np.array(e.via, dtype=float),
                                                  np.array([na.x, na.y]), cabin, e.width))
@@ -462,7 +481,7 @@ class GoalManager:
             if e.type == "elevator" and na.kind == "elevator":
                 # leaving the elevator node: out through this floor's door ``via`` towards b
                 if e.via != (0.0, 0.0):
-                    start = np.array(e.via, dtype=float) + self._into_cabin(e, nb)
+                    start = np.array(e.via, dtype=float) + self._into_cabin(e, nb, self._map(nb.floor))
                     pts.extend(self._door_points(self._map(nb.floor), np.array(e.via, dtype=float), start,
                                                  np.array([nb.x, nb.y]), e.width))
                 cur_nodes.append(b)
