@@ -138,7 +138,11 @@ def main() -> int:
             'tuning': {'t_sigma_s': t_sigma, 'k_v_1_s': 1.0 / (8.0 * t_sigma), 'velocity_pi_t_n_s': 4.0 * t_sigma,
                        'state_kd': gains.kd, 'state_kp': gains.kp, 'state_ki': gains.ki,
                        'rule': 'symmetric optimum velocity PI, K_v = 1/(8 T_sigma); state controllers use the '
-                               'cascade-equivalent gains; design/linearisation at the path start'},
+                               'cascade-equivalent gains; design/linearisation at the path start',
+                       'linear_state': 'pole placement on the model linearised at rest at the path start '
+                                       '(tau = g_0 + G_0 dq + H_0 (K_P e + K_D e\' + K_I integral e)), the '
+                                       'decoupled controller\'s poles; no q\'\'_soll feedforward, no H(q), '
+                                       'no Coriolis terms'},
             'deviation': '|p_flange(q_true(t)) - p_soll(t)| over the trajectory (no settle time)',
             'loop_us_p99': f'p99 of the controller step wall time per run, median over {TIMING_REPEATS} runs',
             'sim_rtf': f'simulated s / wall s of read_sensors + step at 1 kHz, {RTF_SECONDS} s, median of '

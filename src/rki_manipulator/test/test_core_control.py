@@ -10,12 +10,13 @@ from rki_manipulator.core.control import (
     AxisCascadeController,
     CommandMode,
     DecoupledController,
+    LinearStateController,
     StateGains,
     default_drives,
     make_controller,
     small_time_constant,
 )
-from rki_manipulator.core.dynamics import PinocchioDynamics
+from rki_manipulator.core.dynamics import PinocchioDynamics, with_payload
 from rki_manipulator.core.errors import InvalidInput
 from rki_manipulator.core.model import load_robot
 from rki_manipulator.core.trajectory import JointReference, JointTrajectory, quintic_joint_move
@@ -57,6 +58,83 @@ def test_decoupled_is_h_u_plus_h(kr160) -> None:
     out = ctrl.step(0.0, Q0, qd, _ref(Q0, qd, qdd))
     dyn = PinocchioDynamics(kr160)
     np.testing.assert_allclose(out.command, dyn.mass_matrix(Q0) @ qdd + dyn.nonlinear_effects(Q0, qd), rtol=1e-10)
+
+
+def test_linear_state_is_the_linearised_state_feedback(kr160) -> None:
+    """linear_state: tau = g_0 + G_0 (q - q_0) + H_0 (K_P e + K_D e'), no q''_soll feedforward, no H(q).
+
+    On the model linearised at q_0 its closed loop has the decoupled controller's poles, 6 times.
+    """
+    ctrl = LinearStateController(kr160, design_q=Q0)
+    dyn = PinocchioDynamics(kr160)
+    g = ctrl.gains
+    q, qd = Q0 + 2e-4, np.full(6, 0.01)
+    rq, rqd = Q0 + 1e-4, np.full(6, 0.015)
+    out = ctrl.step(0.0, q, qd, _ref(rq, rqd, np.full(6, 5.0)))
+    assert not out.saturated
+    h0 = dyn.mass_matrix(Q0)
+    g_lin = np.array([(dyn.gravity(Q0 + 1e-6 * d) - dyn.gravity(Q0 - 1e-6 * d)) / 2e-6 for d in np.eye(6)]).T
+    expected = dyn.gravity(Q0) + g_lin @ (q - Q0) + h0 @ (g.kp * (rq - q) + g.kd * (rqd - qd))
+    np.testing.assert_allclose(out.command, expected, rtol=1e-6, atol=1e-6)
+    ctrl.reset()                                    # the reference acceleration does not enter
+    np.testing.assert_allclose(ctrl.step(0.0, q, qd, _ref(rq, rqd, np.full(6, -5.0))).command, out.command,
+                               rtol=1e-12, atol=1e-9)
+    def by_value(p):
+        return np.array(sorted(p, key=lambda z: (round(z.real, 3), round(z.imag, 3))))
+    poles = np.linalg.eigvals(_linearised_closed_loop(ctrl, dyn))
+    np.testing.assert_allclose(by_value(poles), by_value(np.tile(np.roots([1, g.kd, g.kp, g.ki]), 6)), rtol=1e-6)
+
+
+def _linearised_closed_loop(ctrl: LinearStateController, dyn: PinocchioDynamics) -> np.ndarray:
+    """System matrix of the plant linearised at rest at q_0 under the controller, state (dq, q', integral e).
+
+    Plant: H_0 dq'' = dtau - G_0 dq with G_0 from the model; reference x_soll = (q_0, 0), e = -dq.
+    """
+    n = ctrl.n
+    h0_inv = np.linalg.inv(dyn.mass_matrix(ctrl.q0))
+    g_plant = np.array([(dyn.gravity(ctrl.q0 + 1e-6 * d) - dyn.gravity(ctrl.q0 - 1e-6 * d)) / 2e-6
+                        for d in np.eye(n)]).T
+    kq, kqd = ctrl.k_x[:, :n], ctrl.k_x[:, n:]
+    a = np.zeros((3 * n, 3 * n))
+    a[:n, n:2 * n] = np.eye(n)
+    a[n:2 * n, :n] = h0_inv @ (ctrl.gq0 - kq - g_plant)     # dtau = G_0 dq - K_q dq - K_qd q' + K_I z
+    a[n:2 * n, n:2 * n] = -h0_inv @ kqd
+    a[n:2 * n, 2 * n:] = h0_inv @ ctrl.k_i
+    a[2 * n:, :n] = -np.eye(n)                              # z' = e = -dq
+    return a
+
+
+def _track(robot, plant: PinocchioDynamics, name: str, traj: JointTrajectory, settle: float) -> tuple[float, float]:
+    """Closed loop at 1 kHz on a rigid plant (semi-implicit Euler): max |q_soll - q| and final |q_end - q| [rad]."""
+    ctrl = make_controller(name, robot, design_q=traj.q[0])
+    q, qd = traj.q[0].copy(), traj.qd[0].copy()
+    worst = 0.0
+    for k in range(traj.t.shape[0] + int(round(settle / traj.dt))):
+        ref = traj.reference(k * traj.dt)
+        out = ctrl.step(k * traj.dt, q, qd, ref)
+        assert out.fault == '' and not out.saturated
+        worst = max(worst, float(np.abs(ref[0] - q).max()))
+        qd = qd + plant.forward_dynamics(q, qd, out.command) * traj.dt
+        q = q + qd * traj.dt
+    return worst, float(np.abs(traj.q[-1] - q).max())
+
+
+def test_linear_state_tracks_a_slow_move_stably(kr160) -> None:
+    """With an unmodelled 20 kg payload linear_state follows a slow move closely and settles on the goal."""
+    plant = PinocchioDynamics(with_payload(kr160, 20.0, (0.0, 0.0, 0.1)))
+    traj = quintic_joint_move(kr160, Q0, Q0 + 0.2 * np.array([1.0, 0.5, 1.0, 1.0, 1.0, 1.0]), 4.0)
+    worst, final = _track(kr160, plant, 'linear_state', traj, settle=0.5)
+    assert worst < 1e-4 and final < 1e-6
+
+
+def test_linear_state_is_worse_than_decoupled_on_a_fast_move(kr160) -> None:
+    """On the exact plant the decoupled controller is exact up to sampling; linear_state is measurably worse."""
+    plant = PinocchioDynamics(kr160)
+    traj = quintic_joint_move(kr160, Q0, Q0 + 0.8 * np.array([1.0, 0.5, 1.0, 1.0, 1.0, 1.0]), 1.0)
+    worst_lin, final_lin = _track(kr160, plant, 'linear_state', traj, settle=0.3)
+    worst_dec, _ = _track(kr160, plant, 'decoupled', traj, settle=0.3)
+    assert worst_lin > 3.0 * worst_dec
+    assert worst_lin < 1e-3 and final_lin < 1e-6
 
 
 def test_axis_gains_follow_the_symmetric_optimum(kr160) -> None:

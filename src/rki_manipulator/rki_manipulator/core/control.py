@@ -10,8 +10,10 @@ called at a fixed rate (1 kHz):
 ``axis_feedforward``  Achsregelung mit Vorsteuerung ueber das inverse Modell
 ``decoupled``       Entkopplung und Linearisierung: tau = H^(q) u + h^(q, q'),
                     u = q''_s + state controller on the double integrators
-``linear_state``    linear state controller on the model linearised at one
-                    configuration (no decoupling), the lecture's baseline
+``linear_state``    linear state controller tau = g_0 + G_0 dq + K_x (x_soll - x)
+                    + K_I,x integral e, designed by pole placement on the model
+                    linearised at one configuration (no decoupling, no
+                    inverse-model feedforward), the lecture's baseline
 ==================  ==========================================================
 
 The controllers use the nominal model (the robot table); the simulator in
@@ -28,7 +30,8 @@ Gain tuning rules (all from the nominal data; see each class):
 * Position P: ``K_v = 1 / (8 T_sigma)`` (magnitude optimum on the closed
   velocity loop, equivalent lag ``4 T_sigma``).
 * State controllers (decoupled, linear_state): the same loops written on the
-  double integrator (:meth:`StateGains.cascade_equivalent`):
+  double integrator (:meth:`StateGains.cascade_equivalent`; for linear_state
+  as the closed-loop poles of the linearised plant):
   ``K_D = 1/(2 T_sigma)``, ``K_P = K_D (K_v + 1/T_N)``, ``K_I = K_D K_v / T_N``.
 """
 
@@ -526,19 +529,57 @@ class DecoupledController(Controller):
 class LinearStateController(Controller):
     """Linear state controller without decoupling (Lecture 3.4, the baseline of the comparison).
 
-    The model is linearised once at ``q_design`` (rest): ``H_0 = H^(q_0)``,
-    ``g(q) ~ g_0 + G_0 (q - q_0)`` with ``G_0 = dg^/dq (q_0)``; Coriolis and
-    centrifugal forces and the variation of H are neglected. The controller is
-    linear (affine) in the state and the reference::
+    Lecture 3.4 compares the full decoupling and linearisation by the inverse
+    model (:class:`DecoupledController`) with "einem linearen Zustandsregler
+    ohne vollstaendige Entkopplung des Roboters" and reports up to 5 mm path
+    deviation for the latter (Buehler 1989, a direct-drive arm). This class is
+    that linear state controller: a fixed linear controller designed on the
+    robot model linearised once, with no inverse model evaluated along the path.
 
-        tau = H_0 (q''_soll + K_D (q'_soll - q') + K_P e + K_I integral e) + g_0 + G_0 (q - q_0)
+    Plant used for the design: ``H^(q) q'' + h^(q, q') = tau`` linearised at
+    rest at ``q_0 = design_q`` (``q' = 0``, operating input ``tau_0 = g_0``)::
 
-    with the same gains as :class:`DecoupledController`.
+        H_0 dq'' + G_0 dq = dtau,   H_0 = H^(q_0), g_0 = g^(q_0), G_0 = dg^/dq (q_0), dq = q - q_0
+
+    (the Coriolis and centrifugal forces are quadratic in q' and vanish in the
+    linearisation at rest). State ``x = (q, q')``, reference state
+    ``x_soll = (q_soll, q'_soll)``, integral state ``integral (q_soll - q) dt``.
+
+    Design rule (pole placement on this linear plant): the closed linearised
+    loop shall consist of n identical, mutually decoupled third-order loops with the
+    characteristic polynomial ``s^3 + K_D s^2 + K_P s + K_I``, the same poles
+    as the decoupled controller (gains :meth:`StateGains.cascade_equivalent`,
+    i.e. the bandwidths of the axis cascade). The unique state feedback that
+    achieves this on the linearised plant is::
+
+        tau = g_0 + G_0 (q - q_0) + K_x (x_soll - x) + K_I,x integral (q_soll - q) dt
+        K_x = [H_0 K_P, H_0 K_D]   (n x 2n),   K_I,x = H_0 K_I   (n x n)
+
+    All matrices are constant; the controller is affine in x, x_soll and the
+    integral state. Anti-windup: the integral stops while the torque limit is hit.
+
+    Omitted, because they are what the decoupling of the lecture's Gl. (1)
+    supplies and a linear state controller does not have:
+
+    * the reference acceleration ``q''_soll`` fed through the inertia
+      (``H^ q''_soll``, the inverse-model feedforward: the reference enters
+      only as the reference state x_soll),
+    * the variation of H^(q) along the path (``(H(q) - H_0) q''``),
+    * the Coriolis and centrifugal forces ``C(q, q') q'``,
+    * the gravity beyond its linearisation (``g(q) - g_0 - G_0 (q - q_0)``).
+
+    The loop has to reject these as disturbances, which is what makes it worse
+    than the decoupled controller on fast paths. Far from ``q_0`` the plant's
+    inertia differs from H_0 (on the KR 160, with q_0 at the bench path's
+    start, the eigenvalues of ``H_0^-1 H(q)`` lie between about 0.75 and 1.9
+    along the path and between about 0.3 and 3.3 in random configurations
+    within the joint limits), which changes the loop gain by the inverse
+    factor; linearise near the working region.
 
     Args:
         robot: Nominal robot table.
         design_q: Linearisation point q_0 [rad]; default ``robot.home``.
-        gains: State controller gains; default cascade-equivalent.
+        gains: Closed-loop polynomial coefficients K_D, K_P, K_I; default cascade-equivalent.
         drives: Nominal drive data.
         dt: Controller period [s].
     """
@@ -562,16 +603,18 @@ class LinearStateController(Controller):
         self.gq0 = np.array(cols).T
         self.gains = gains if gains is not None else StateGains.cascade_equivalent(
             small_time_constant(self.drives, self.dt))
+        g = self.gains
+        self.k_x = np.hstack([g.kp * self.h0, g.kd * self.h0])     # [N m/rad, N m s/rad]
+        self.k_i = g.ki * self.h0                                   # [N m/(rad s)]
 
     def _reset_state(self) -> None:
-        self.integral = np.zeros(self.n)
+        self.integral = np.zeros(self.n)                            # [rad s]
 
     def _control(self, t: float, q: np.ndarray, qd: np.ndarray, ref: 'object') -> ControlOutput:
-        rq, rqd, rqdd = ref  # type: ignore[misc]
-        g = self.gains
+        rq, rqd, _ = ref  # type: ignore[misc]   # q''_soll is not used: no inverse-model feedforward
         e = rq - q
-        u = rqdd + g.kd * (rqd - qd) + g.kp * e + g.ki * self.integral
-        tau = self.h0 @ u + self.g0 + self.gq0 @ (q - self.q0)
+        x_err = np.concatenate([e, rqd - qd])
+        tau = self.g0 + self.gq0 @ (q - self.q0) + self.k_x @ x_err + self.k_i @ self.integral
         out, sat = self._output_torque(tau, e)
         self.integral = np.where(sat, self.integral, self.integral + e * self.dt)
         return out
