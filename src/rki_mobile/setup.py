@@ -28,6 +28,8 @@ setup(
             'fusion_node = rki_mobile.nodes.fusion_node:main',
             'path_planner_node = rki_mobile.nodes.path_planner_node:main',
             'navigator_node = rki_mobile.nodes.navigator_node:main',
+            'coverage_node = rki_mobile.nodes.coverage_node:main',
+            'line_map_node = rki_mobile.nodes.line_map_node:main',
             'route_client_node = rki_mobile.nodes.route_client_node:main',
         ],
     },

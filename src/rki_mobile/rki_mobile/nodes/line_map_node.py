@@ -1,0 +1,252 @@
+"""line_map_node: line extraction from laser scans and the line map W (lecture 2.3).
+
+Every scan is placed in the map frame with the robot's pose at the scan's
+stamp (interpolated in the ``pose`` history of fusion_node, plus the laser's
+mount), its lines are extracted with the lecture's line tracking (fit
+a x + b y = c through the new point and the n - 1 before it with the
+lecture's sums, close the line when the error ε exceeds the threshold) or with
+split-and-merge, published per scan on ``scan_lines``, and inserted into the
+world model W = {m_1 .. m_n} of the robot's floor by line matching: a new line
+is fused with a line of W when their bounding boxes ("Linienumrahmung")
+overlap and angle and distance are within tolerance, by the lecture's
+construction with the feet B, B' and the midpoints C, C'; otherwise it is
+added. Lines carry their observation count; ``line_map`` (transient local)
+and the RViz/Foxglove markers on ``line_map_markers`` hold the lines seen at
+least ``min_observations`` times. The core is ``rki_mobile.core.lines``.
+"""
+from __future__ import annotations
+
+import bisect
+import math
+
+import numpy as np
+from geometry_msgs.msg import Point, PoseWithCovarianceStamped
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from rki_msgs.msg import LineMap as LineMapMsg, LineSegment as LineSegmentMsg, LineSegmentArray
+from sensor_msgs.msg import LaserScan
+from std_msgs.msg import Int32
+from visualization_msgs.msg import Marker, MarkerArray
+
+from rki_mobile.conversions import yaw_of
+from rki_mobile.core.errors import RkiError
+from rki_mobile.core.geometry2d import Pose2D
+from rki_mobile.core.lines import (LineMap, LineSegment, MatchConfig, SplitMergeConfig, TrackingConfig,
+                                   extract_lines_split_merge, extract_lines_tracking, scan_to_points)
+from rki_mobile.nodes.fusion_node import LATCHED
+from rki_mobile.nodes.topology_node import GRAPH_QOS
+from rki_mobile.ros_params import Param, declare_all
+from rki_mobile.spin import run_node
+
+EXTRACTORS = ("line_tracking", "split_and_merge")
+PARAMS = [
+    Param("extractor", "line_tracking", "Line extractor: line_tracking (the lecture's) or split_and_merge.",
+          read_only=True),
+    Param("eps_max", 4e-4, "Line tracking: threshold of the lecture's error ε (mean squared distance) [m^2].",
+          1e-8, 1.0, read_only=True),
+    Param("split_dist", 0.05, "Split-and-merge: largest point distance from a line before it is split [m].",
+          1e-4, 1.0, read_only=True),
+    Param("min_points", 6, "Fewest scan points of a line [1].", 2, 1000, read_only=True),
+    Param("min_length", 0.2, "Shortest line kept [m].", 0.01, 100.0, read_only=True),
+    Param("max_angle", math.radians(5.0), "Line matching: largest angle difference for fusion [rad].", 0.0, 1.5,
+          read_only=True),
+    Param("max_dist", 0.08, "Line matching: largest distance of the shorter line from the longer [m].", 0.0, 5.0,
+          read_only=True),
+    Param("box_margin", 0.1, "Line matching: half-width of the bounding box (Linienumrahmung) [m].", 0.0, 5.0,
+          read_only=True),
+    Param("min_observations", 2, "Lines seen fewer times are not published (seen once: likely clutter) [1].", 1,
+          1000, read_only=True),
+    Param("laser_mount", [0.0, 0.0, 0.0], "Laser position and yaw in base_link [m, m, rad].", read_only=True),
+    Param("max_pose_sigma", 0.1, "Scans are only integrated while the pose's position std is below this [m].",
+          1e-4, 100.0, read_only=True),
+    Param("max_pose_gap", 0.1, "Largest time between a scan and the nearest pose to interpolate from [s].", 1e-3,
+          10.0, read_only=True),
+    Param("scan_stride", 1, "Integrate every n-th scan [1].", 1, 1000, read_only=True),
+    Param("publish_rate", 1.0, "Rate of line_map and line_map_markers [Hz].", 0.01, 100.0, read_only=True),
+    Param("map_frame", "map", "Frame of the line map.", read_only=True),
+]
+HISTORY = 400  # poses kept for the interpolation (about 8 s at 50 Hz)
+
+
+def stamp_s(msg) -> float:
+    return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+
+
+def segment_msg(seg: LineSegment, ident: int, observations: int) -> LineSegmentMsg:
+    """rki_msgs/LineSegment with the normal form a x + b y = c (a^2 + b^2 = 1)."""
+    dx, dy = seg.x2 - seg.x1, seg.y2 - seg.y1
+    n = math.hypot(dx, dy)
+    a, b = -dy / n, dx / n
+    return LineSegmentMsg(id=ident, start=Point(x=seg.x1, y=seg.y1), end=Point(x=seg.x2, y=seg.y2), a=a, b=b,
+                          c=a * seg.x1 + b * seg.y1, fit_error=float(seg.rms), num_points=int(seg.n_points),
+                          observations=int(observations))
+
+
+class LineMapNode(Node):
+    """Extracts lines from every scan and builds the line map of each floor."""
+
+    def __init__(self, **kwargs) -> None:
+        super().__init__("line_map", **kwargs)
+        p = self.params = declare_all(self, PARAMS)
+        if p["extractor"] not in EXTRACTORS:
+            raise ValueError(f"extractor '{p['extractor']}' unknown; valid: {', '.join(EXTRACTORS)}")
+        if len(p["laser_mount"]) != 3:
+            raise ValueError("laser_mount needs x, y, yaw")
+        self.tracking = TrackingConfig(eps_max=p["eps_max"], min_points=p["min_points"], min_length=p["min_length"])
+        self.split = SplitMergeConfig(split_dist=p["split_dist"], base=self.tracking)
+        self.match = MatchConfig(box_margin=p["box_margin"], max_angle=p["max_angle"], max_dist=p["max_dist"])
+        self.maps: dict[int, LineMap] = {}
+        self.scans: dict[int, int] = {}
+        self.floor = 0
+        self.times: list[float] = []
+        self.poses: list[tuple[float, float, float, float]] = []   # (x, y, yaw, sigma_xy)
+        self.counts = {"scans": 0, "integrated": 0, "no_pose": 0, "uncertain": 0, "bad_scan": 0, "lines": 0}
+        self.n_scan = 0
+        self.last_stamp = None
+        self.scan_pub = self.create_publisher(LineSegmentArray, "scan_lines", qos_profile_sensor_data)
+        self.map_pub = self.create_publisher(LineMapMsg, "line_map", GRAPH_QOS)
+        self.marker_pub = self.create_publisher(MarkerArray, "line_map_markers", GRAPH_QOS)
+        self.create_subscription(LaserScan, "scan", self._on_scan, qos_profile_sensor_data)
+        self.create_subscription(PoseWithCovarianceStamped, "pose", self._on_pose, 50)
+        self.create_subscription(Int32, "floor", self._on_floor, LATCHED)
+        self.create_timer(1.0 / p["publish_rate"], self._publish_map)
+        self.create_timer(10.0, self._log_counts)
+
+    # ------------------------------------------------------------------ inputs
+    def _on_floor(self, msg: Int32) -> None:
+        if int(msg.data) != self.floor:
+            self.get_logger().info(f"floor {msg.data}: continuing with its line map")
+        self.floor = int(msg.data)
+        self.times.clear()
+        self.poses.clear()   # the pose history of the last floor must not place this floor's scans
+
+    def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        t = stamp_s(msg)
+        p = msg.pose.pose
+        x, y, yaw = p.position.x, p.position.y, yaw_of(p)
+        cov = msg.pose.covariance
+        sigma = math.sqrt(max(cov[0], cov[7], 0.0))
+        if not all(math.isfinite(v) for v in (t, x, y, yaw, sigma)):
+            self.get_logger().warning(f"pose refused: not finite ({x}, {y}, {yaw}, sigma {sigma})",
+                                      throttle_duration_sec=2.0)
+            return
+        if self.times and t <= self.times[-1]:
+            if t < self.times[-1] - 1.0:      # a restart: start a new history
+                self.times.clear()
+                self.poses.clear()
+            else:
+                return
+        self.times.append(t)
+        self.poses.append((x, y, yaw, sigma))
+        if len(self.times) > HISTORY:
+            del self.times[:len(self.times) - HISTORY]
+            del self.poses[:len(self.poses) - HISTORY]
+
+    def pose_at(self, t: float) -> tuple[Pose2D, float] | None:
+        """Robot pose and position std at time t, interpolated; None if no pose is near enough."""
+        if not self.times:
+            return None
+        gap = self.params["max_pose_gap"]
+        k = bisect.bisect_left(self.times, t)
+        if k == 0:
+            if self.times[0] - t > gap:
+                return None
+            x, y, yaw, s = self.poses[0]
+        elif k == len(self.times):
+            if t - self.times[-1] > gap:
+                return None
+            x, y, yaw, s = self.poses[-1]
+        else:
+            t0, t1 = self.times[k - 1], self.times[k]
+            if t1 - t0 > 2 * gap:
+                return None
+            w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
+            a, b = self.poses[k - 1], self.poses[k]
+            dyaw = (b[2] - a[2] + math.pi) % (2 * math.pi) - math.pi
+            x, y, yaw, s = (a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * dyaw, max(a[3], b[3]))
+        return Pose2D(x, y, yaw), s
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        self.counts["scans"] += 1
+        self.n_scan += 1
+        t = stamp_s(msg)
+        at = self.pose_at(t)
+        if at is None:
+            self.counts["no_pose"] += 1
+            return
+        robot, sigma = at
+        mx, my, myaw = self.params["laser_mount"]
+        c, s = math.cos(robot.theta), math.sin(robot.theta)
+        sensor = Pose2D(robot.x + c * mx - s * my, robot.y + s * mx + c * my, robot.theta + myaw)
+        try:
+            pts = scan_to_points(np.asarray(msg.ranges, dtype=float), msg.angle_min, msg.angle_increment, sensor,
+                                 msg.range_min, msg.range_max)
+            if self.params["extractor"] == "line_tracking":
+                lines = extract_lines_tracking(pts, self.tracking)
+            else:
+                lines = extract_lines_split_merge(pts, self.split)
+        except RkiError as exc:
+            self.counts["bad_scan"] += 1
+            self.get_logger().warning(f"scan refused: {exc}", throttle_duration_sec=2.0)
+            return
+        out = LineSegmentArray(extractor=self.params["extractor"], points_used=int(len(pts.beam)),
+                               points_skipped=int(pts.n_invalid))
+        out.header.stamp = msg.header.stamp
+        out.header.frame_id = self.params["map_frame"]
+        out.segments = [segment_msg(seg, 0, 1) for seg in lines.world]
+        self.scan_pub.publish(out)
+        if sigma > self.params["max_pose_sigma"]:
+            self.counts["uncertain"] += 1
+            return
+        if self.n_scan % self.params["scan_stride"]:
+            return
+        lmap = self.maps.setdefault(self.floor, LineMap(self.match))
+        for seg in lines.world:
+            try:
+                lmap.add(seg)
+            except RkiError as exc:   # a zero-length line from a degenerate fit
+                self.get_logger().warning(f"line refused: {exc}", throttle_duration_sec=2.0)
+        self.counts["integrated"] += 1
+        self.counts["lines"] += len(lines.world)
+        self.scans[self.floor] = self.scans.get(self.floor, 0) + 1
+        self.last_stamp = msg.header.stamp
+
+    # ------------------------------------------------------------------ output
+    def _publish_map(self) -> None:
+        lmap = self.maps.get(self.floor)
+        if lmap is None:
+            return
+        k = self.params["min_observations"]
+        msg = LineMapMsg(floor=self.floor, scans_integrated=int(self.scans.get(self.floor, 0)))
+        msg.header.frame_id = self.params["map_frame"]
+        if self.last_stamp is not None:
+            msg.header.stamp = self.last_stamp
+        msg.lines = [segment_msg(m.segment, i + 1, m.count) for i, m in enumerate(lmap.lines) if m.count >= k]
+        self.map_pub.publish(msg)
+        marker = Marker(ns="line_map", id=self.floor, type=Marker.LINE_LIST, action=Marker.ADD)
+        marker.header = msg.header
+        marker.pose.orientation.w = 1.0
+        marker.scale.x = 0.05
+        marker.color.r, marker.color.g, marker.color.b, marker.color.a = 0.1, 0.3, 0.9, 1.0
+        for ln in msg.lines:
+            marker.points.extend([ln.start, ln.end])
+        self.marker_pub.publish(MarkerArray(markers=[marker]))
+
+    def _log_counts(self) -> None:
+        c = self.counts
+        n = len(self.maps.get(self.floor, ()))
+        self.get_logger().info(f"{c['scans']} scans ({c['integrated']} integrated, {c['no_pose']} without pose, "
+                               f"{c['uncertain']} with an uncertain pose, {c['bad_scan']} refused), floor "
+                               f"{self.floor}: {n} lines in W", throttle_duration_sec=9.0)
+
+
+NODE_CLASS = LineMapNode
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point of ``line_map_node``."""
+    return run_node(LineMapNode, args)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

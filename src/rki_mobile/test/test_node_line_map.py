@@ -1,0 +1,115 @@
+"""Node tests of line_map_node: scans placed with the interpolated pose, lines fused into W, bad input."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from geometry_msgs.msg import PoseWithCovarianceStamped
+from rclpy.node import Node
+from rclpy.qos import qos_profile_sensor_data
+from rki_msgs.msg import LineMap, LineSegmentArray
+from sensor_msgs.msg import LaserScan
+from visualization_msgs.msg import MarkerArray
+
+from rki_mobile.conversions import pose_xy_yaw
+from rki_mobile.nodes.line_map_node import LineMapNode
+from rki_mobile.nodes.topology_node import GRAPH_QOS
+
+pytestmark = pytest.mark.ros
+N_BEAMS = 181
+
+
+def stamp(msg, t: float) -> None:
+    ns = int(round(t * 1e9))
+    msg.header.stamp.sec, msg.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
+
+
+def corridor_scan(x: float, t: float, noise: float, rng) -> LaserScan:
+    """A robot at (x, 1) facing +x between walls y = 0 and y = 2 (a 20 m corridor), 181 beams over 180 deg."""
+    msg = LaserScan(angle_min=-math.pi / 2, angle_max=math.pi / 2, angle_increment=math.pi / (N_BEAMS - 1),
+                    range_min=0.05, range_max=8.0)
+    stamp(msg, t)
+    msg.header.frame_id = "base_link"
+    phi = msg.angle_min + msg.angle_increment * np.arange(N_BEAMS)
+    with np.errstate(divide="ignore"):
+        r_wall = np.where(np.sin(phi) > 1e-9, 1.0 / np.sin(phi), np.where(np.sin(phi) < -1e-9, -1.0 / np.sin(phi),
+                                                                          np.inf))
+    r = np.minimum(r_wall, (20.0 - x) / np.maximum(np.cos(phi), 1e-9))
+    r = r + rng.normal(0.0, noise, N_BEAMS)
+    r[r > msg.range_max] = math.inf
+    msg.ranges = [float(v) for v in r]
+    return msg
+
+
+def pose_msg(x: float, t: float, sigma: float = 0.01) -> PoseWithCovarianceStamped:
+    msg = PoseWithCovarianceStamped()
+    stamp(msg, t)
+    msg.header.frame_id = "map"
+    msg.pose.pose = pose_xy_yaw(x, 1.0, 0.0)
+    cov = [0.0] * 36
+    cov[0] = cov[7] = sigma ** 2
+    cov[35] = 1e-4
+    msg.pose.covariance = cov
+    return msg
+
+
+def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_until):
+    """Scans along a corridor give two long map lines at y = 0 and y = 2; NaN scans and scans without pose are skipped."""
+    node = LineMapNode(context=rclpy_context)
+    probe = Node("probe", context=rclpy_context)
+    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
+    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+    maps: list[LineMap] = []
+    per_scan: list[LineSegmentArray] = []
+    markers: list[MarkerArray] = []
+    probe.create_subscription(LineMap, "line_map", maps.append, GRAPH_QOS)
+    probe.create_subscription(LineSegmentArray, "scan_lines", per_scan.append, qos_profile_sensor_data)
+    probe.create_subscription(MarkerArray, "line_map_markers", markers.append, GRAPH_QOS)
+    assert spin_until([node, probe], lambda: node.count_subscribers("line_map") >= 0 and
+                      pose_pub.get_subscription_count() > 0 and scan_pub.get_subscription_count() > 0, 5.0)
+    rng = np.random.default_rng(4)
+    scan_pub.publish(corridor_scan(1.0, 0.5, 0.005, rng))            # no pose yet: skipped, counted
+    spin_until([node, probe], lambda: node.counts["no_pose"] == 1, 2.0)
+    bad = corridor_scan(8.8, 4.9, 0.005, rng)
+    bad.ranges = [math.nan] * N_BEAMS                                  # all NaN: nothing extracted, no crash
+    for k in range(40):
+        t = 1.0 + 0.1 * k
+        x = 1.0 + 0.2 * k
+        pose_pub.publish(pose_msg(x - 0.02, t - 0.01))
+        pose_pub.publish(pose_msg(x + 0.02, t + 0.01))
+        spin_until([node, probe], lambda: len(node.times) >= 2 * (k + 1), 2.0)
+        scan_pub.publish(corridor_scan(x, t, 0.005, rng))
+        spin_until([node, probe], lambda: node.counts["scans"] >= k + 2, 2.0)
+    scan_pub.publish(bad)
+    assert spin_until([node, probe], lambda: node.counts["scans"] >= 42, 2.0)
+    assert node.counts["no_pose"] == 1 and node.counts["bad_scan"] == 0
+    assert node.counts["integrated"] == 41 and node.counts["lines"] >= 80   # the NaN scan adds no line
+    assert spin_until([node, probe], lambda: bool(maps) and maps[-1].scans_integrated == 41, 3.0)
+    lines = maps[-1].lines
+    long = [ln for ln in lines if math.hypot(ln.end.x - ln.start.x, ln.end.y - ln.start.y) > 5.0]
+    assert len(long) == 2, [(ln.start, ln.end, ln.observations) for ln in lines]
+    ys = sorted(0.5 * (ln.start.y + ln.end.y) for ln in long)
+    assert ys == pytest.approx([0.0, 2.0], abs=0.03)
+    for ln in long:
+        assert ln.observations >= 20
+        assert ln.a ** 2 + ln.b ** 2 == pytest.approx(1.0)
+        assert ln.a * ln.start.x + ln.b * ln.start.y == pytest.approx(ln.c)
+    assert per_scan and per_scan[-1].extractor == "line_tracking" and per_scan[-1].header.frame_id == "map"
+    assert spin_until([node, probe], lambda: bool(markers), 3.0)
+    assert len(markers[-1].markers[0].points) == 2 * len(lines)
+
+
+def test_uncertain_pose_is_not_integrated(rclpy_context, spin_until):
+    """With a pose std above max_pose_sigma the per-scan lines are published but W stays empty."""
+    node = LineMapNode(context=rclpy_context)
+    probe = Node("probe", context=rclpy_context)
+    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
+    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+    assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
+                      and scan_pub.get_subscription_count() > 0, 5.0)
+    pose_pub.publish(pose_msg(2.0, 1.0, sigma=0.5))
+    assert spin_until([node, probe], lambda: len(node.times) == 1, 2.0)
+    scan_pub.publish(corridor_scan(2.0, 1.02, 0.005, np.random.default_rng(1)))
+    assert spin_until([node, probe], lambda: node.counts["uncertain"] == 1, 2.0)
+    assert node.counts["integrated"] == 0 and not node.maps
