@@ -10,9 +10,15 @@ usage() {
 usage: ./run.sh [COMMAND] [ARGS...]
 
 commands:
-  (none), demo     the main demo: the topology node and a route client, two processes,
-                   exchange the lecture building's rki_msgs/TopoGraph and answer the
-                   rki_msgs/PlanRoute request Room23 -> Room12, then stop
+  (none), demo [--real-time] [LAUNCH ARGS]
+                   the main demo: the simulated lecture building and the whole mobile
+                   stack as separate nodes; the robot drives Room23 -> Corridor22 ->
+                   Elevator2 -> Corridor1 -> Room12 past a box that is not on the map,
+                   rides the elevator and builds its line map; progress while it runs,
+                   a summary table at the end, a bag and a PNG in build/demo/mobile_<time>/
+                   (2x real time; --real-time runs at 1x)
+  route            the smallest demo: topology node and route client exchange the
+                   lecture building's map and the route Room23 -> Room12
   launch FILE      start a node set from a YAML launch file (rki_launch FILE [--single-process] ...)
   node NAME [ARGS] start one node by its executable name, e.g. ./run.sh node topology_node
   bench [NAME]     run benchmark bench/NAME.py (all when NAME is omitted); results in bench/results/
@@ -36,6 +42,25 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
 case "$cmd" in
   demo)
     shift || true
+    extra=()
+    for a in "$@"; do
+      if [[ "$a" == "--real-time" ]]; then extra+=(--set mobile_sim.speed_factor=1.0); else extra+=("$a"); fi
+    done
+    out="build/demo/mobile_$(date +%Y%m%d-%H%M%S)"
+    mkdir -p "$out"
+    echo "run.sh: main demo, output in $out/"
+    set +e
+    rki_launch src/rki_sim_bridge/launch/mobile_demo.yaml --set "recorder.output=$out/bag" \
+      --set "mobile_demo.summary_file=$out/summary.json" ${extra[@]+"${extra[@]}"}
+    rc=$?
+    set -e
+    if [[ -f "$out/bag/metadata.yaml" ]]; then
+      rki_bag_plot "$out/bag" --out "$out" 2>/dev/null | sed 's/^/run.sh: /' || echo "run.sh: plotting the bag failed" >&2
+    fi
+    echo "run.sh: bag $out/bag, summary $out/summary.json, picture $out/mobile_summary.png"
+    exit $rc ;;
+  route)
+    shift
     exec rki_launch src/rki_sim_bridge/launch/route_demo.yaml "$@" ;;
   launch)
     shift; [[ $# -ge 1 ]] || { usage >&2; exit 2; }

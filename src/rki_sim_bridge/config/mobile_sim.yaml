@@ -14,6 +14,9 @@ mobile_sim:
     start_pose: [0.0]
     # Start floor; -1 takes the world's start floor.
     start_floor: -1
+    # Unmapped boxes added to the world (not in world_map), five values each: floor, xmin, ymin,
+    # xmax, ymax [1, m, m, m, m]; one value (the default) adds none.
+    extra_obstacles: [0.0]
     # Simulated seconds per wall-clock second; 0 runs as fast as possible.
     speed_factor: 1.0
     # Largest lag behind the wall clock [s] before the simulator stops catching up and warns (it

@@ -5,7 +5,10 @@
 Draws what the bag holds: the trajectories of ``/ground_truth``, ``/odom``
 and ``/pose`` in the plane (``trajectories.png``; ground truth black, odometry
 orange, fused pose blue; the odometry starts at the odom frame's origin and is
-drawn from the ground truth's first pose), and the tool deviation of
+drawn from the ground truth's first pose), for a mobile run with ``/world_map``
+the summary per floor (``mobile_summary.png``: map, unmapped obstacles, line
+map, planned paths, trajectories, where the navigator avoided; colours in
+:mod:`rki_sim_bridge.mobile_plot`), and the tool deviation of
 ``/axis_control_state`` over time (``tool_deviation.png``, in mm). A progress
 line is printed while reading long bags. The figures have no text: the colour
 key is this docstring and the printed summary.
@@ -21,6 +24,7 @@ import numpy as np
 
 from rki_sim_bridge.arm_core.png import line_plot, write_png
 from rki_sim_bridge.bags import Bag, BagError
+from rki_sim_bridge.mobile_plot import mobile_summary_image
 
 COLORS = {"/ground_truth": (0, 0, 0), "/odom": (230, 140, 0), "/pose": (0, 110, 220)}
 
@@ -99,6 +103,13 @@ def main(argv: list[str] | None = None) -> int:
     written = []
     if trajectories_png(series, out / "trajectories.png"):
         written.append("trajectories.png (ground truth black, odometry orange, fused blue)")
+    summary = mobile_summary_image(bag)
+    if summary is not None:
+        write_png(out / "mobile_summary.png", summary[0])
+        info = summary[1]
+        written.append(f"mobile_summary.png (floors {info['floors']}, lines per floor {info['lines']}; walls grey, "
+                       "unmapped obstacles red, line map blue, plans green, ground truth black, pose light blue, "
+                       "avoidance orange)")
     if deviation_png(series, out / "tool_deviation.png"):
         dev = np.array(series["/axis_control_state"])[:, 1]
         written.append(f"tool_deviation.png (max {np.nanmax(dev) * 1e3:.3f} mm)")

@@ -40,7 +40,7 @@ from rki_mobile.conversions import map_from_msg, pose_xy_yaw, yaw_of
 from rki_mobile.core.errors import RkiError, UnknownName
 from rki_mobile.core.geometry2d import Pose2D
 from rki_mobile.core.navigation import (ElevatorCall, GoalConfig, GoalManager, GoalPose, GoalState, MapFilter,
-                                        Navigator, NavigatorConfig, Zone, laser_readings, sonar_readings)
+                                        Mode, Navigator, NavigatorConfig, Zone, laser_readings, sonar_readings)
 from rki_mobile.core.planning import PLANNERS
 from rki_mobile.nodes.fusion_node import LATCHED
 from rki_mobile.nodes.path_planner_node import maps_from_polygon_msg
@@ -86,6 +86,9 @@ def stamp_s(msg) -> float:
 ZONES = {Zone.COLLISION: AvoidanceStateMsg.ZONE_COLLISION, Zone.CORE: AvoidanceStateMsg.ZONE_CORE,
          Zone.RING: AvoidanceStateMsg.ZONE_RING, Zone.OUTER: AvoidanceStateMsg.ZONE_OUTER}
 
+
+#: Modes whose changes are logged at debug level only.
+QUIET_MODES = (Mode.FOLLOW, Mode.BLEND, Mode.AVOID)
 
 #: Goal manager states -> rki_msgs/NavigationStatus constants.
 GOAL_STATES = {GoalState.IDLE: NavigationStatus.STATE_IDLE, GoalState.DRIVING: NavigationStatus.STATE_DRIVING,
@@ -133,6 +136,7 @@ class NavigatorNode(Node):
         self.floor = None
         self.now = 0.0
         self.last_mode = None
+        self.stale_stops = 0
         self.goal: GoalManager | None = None      # set while a goal is active
         self.goal_status = None
         self.goal_published = 0                    # paths of the goal manager published so far
@@ -240,14 +244,19 @@ class NavigatorNode(Node):
             res.error_code, res.error_message = code, text
             self.get_logger().error(f"goal refused: {text}")
             return res
+
+        def not_ready(text: str) -> NavigateTo.Response:   # a client may retry: not an error of the node
+            res.error_code, res.error_message = res.ERROR_INVALID_INPUT, text
+            self.get_logger().warning(f"goal refused: {text}", throttle_duration_sec=5.0)
+            return res
         if self.topo is None:
-            return refuse(res.ERROR_INVALID_INPUT, "no topological map yet (topo_graph)")
+            return not_ready("no topological map yet (topo_graph)")
         if not self.maps:
-            return refuse(res.ERROR_INVALID_INPUT, "no world map yet (world_map)")
+            return not_ready("no world map yet (world_map)")
         if self.floor is None:
-            return refuse(res.ERROR_INVALID_INPUT, "the robot's floor is unknown yet (floor)")
+            return not_ready("the robot's floor is unknown yet (floor)")
         if self.nav.pose is None:
-            return refuse(res.ERROR_INVALID_INPUT, "no robot pose yet (pose)")
+            return not_ready("no robot pose yet (pose)")
         if self.goal is not None and self.goal.state in (GoalState.SETTLING, GoalState.RIDING):
             return refuse(res.ERROR_BUSY, f"riding the elevator for goal '{self.goal.goal_text}'; "
                                           "a new goal is taken after the ride")
@@ -419,7 +428,15 @@ class NavigatorNode(Node):
             self.announce_pub.publish(String(data=s.announcement))
             self.get_logger().warning(f"way blocked: announced '{s.announcement}'")
         if s.mode != self.last_mode:
-            self.get_logger().info(f"mode {s.mode.value}" + (f": {s.reason}" if s.reason else ""))
+            text = f"mode {s.mode.value}" + (f": {s.reason}" if s.reason else "")
+            if s.mode == Mode.STALE:
+                self.stale_stops += 1
+                self.get_logger().warning(f"{text} (stop {self.stale_stops} for stale data)",
+                                          throttle_duration_sec=5.0)
+            elif s.mode in QUIET_MODES:   # the zones change many times a minute
+                self.get_logger().debug(text)
+            else:
+                self.get_logger().info(text)
             self.last_mode = s.mode
 
 

@@ -10,6 +10,7 @@ possible with 0) and converts its samples.
 """
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 
@@ -28,7 +29,7 @@ from rki_sim_bridge import conversions as conv
 from rki_sim_bridge.core.geometry import Pose2D
 from rki_sim_bridge.core.sim import (BumperSample, EncoderSample, GroundTruth, GyroSample, LandmarkSample,
                                      LaserScanSample, MobileSim, SonarSample)
-from rki_sim_bridge.core.world import load_world
+from rki_sim_bridge.core.world import Obstacle, load_world
 from rki_mobile.ros_params import Param, declare_all
 from rki_sim_bridge.sim_params import declare_sim_config
 from rki_mobile.spin import run_node
@@ -39,6 +40,8 @@ PARAMS = [
     Param("start_pose", [0.0], "Start pose [x, y, yaw] in the map frame [m, m, rad]; one value "
           "(the default) takes the world's start pose.", read_only=True),
     Param("start_floor", -1, "Start floor; -1 takes the world's start floor.", -1, 1000, read_only=True),
+    Param("extra_obstacles", [0.0], "Unmapped boxes added to the world (not in world_map), five values each: "
+          "floor, xmin, ymin, xmax, ymax [1, m, m, m, m]; one value (the default) adds none.", read_only=True),
     Param("speed_factor", 1.0, "Simulated seconds per wall-clock second; 0 runs as fast as possible.",
           0.0, 1000.0),
     Param("max_lag", 0.5, "Largest lag behind the wall clock [s] before the simulator stops catching up and "
@@ -74,6 +77,9 @@ class MobileSimNode(Node):
             self.world = load_world(p["world"])
         except FileNotFoundError as exc:  # an unknown shipped name
             raise ValueError(f"world '{p['world']}': {exc}") from exc
+        extra = p["extra_obstacles"]
+        if len(extra) != 1:
+            self.world = self._with_boxes(self.world, extra)
         start = None
         if len(p["start_pose"]) == 3:
             start = Pose2D(*(float(v) for v in p["start_pose"]))
@@ -199,6 +205,26 @@ class MobileSimNode(Node):
         elif result.reason:
             self.get_logger().error(f"cmd_vel ({msg.linear.x}, {msg.angular.z}) rejected: {result.reason}",
                                     throttle_duration_sec=2.0)
+
+    @staticmethod
+    def _with_boxes(world, values):
+        """The world with unmapped boxes (floor, xmin, ymin, xmax, ymax) added."""
+        if len(values) % 5 or not all(math.isfinite(v) for v in values):
+            raise ValueError(f"extra_obstacles needs finite groups of five values (floor, xmin, ymin, xmax, ymax), "
+                             f"got {list(values)}")
+        floors = {f.number for f in world.floors}
+        boxes = []
+        for k in range(0, len(values), 5):
+            floor, x0, y0, x1, y1 = values[k:k + 5]
+            if int(floor) != floor or int(floor) not in floors:
+                raise ValueError(f"extra_obstacles[{k // 5}]: floor {floor} is not a floor of '{world.name}' "
+                                 f"({sorted(floors)})")
+            if not (x1 > x0 and y1 > y0):
+                raise ValueError(f"extra_obstacles[{k // 5}]: need xmin < xmax and ymin < ymax, got "
+                                 f"{[x0, y0, x1, y1]}")
+            boxes.append(Obstacle(f"extra_box_{k // 5}", int(floor), ((x0, y0), (x1, y0), (x1, y1), (x0, y1)),
+                                  mapped=False, entry=f"extra_obstacles[{k // 5}]"))
+        return dataclasses.replace(world, unmapped_obstacles=world.unmapped_obstacles + tuple(boxes))
 
     def _on_call_elevator(self, req: CallElevator.Request, res: CallElevator.Response) -> CallElevator.Response:
         result = self.sim.request_elevator(int(req.floor))
