@@ -17,6 +17,9 @@ commands:
                    rides the elevator and builds its line map; progress while it runs,
                    a summary table at the end, a bag and a PNG in build/demo/mobile_<time>/
                    (2x real time; --real-time runs at 1x)
+  arm              the KR-160-class arm on the lecture-style Cartesian path under each of
+                   the five control structures (one run each, recorded); prints the
+                   deviation table, writes bags and tool_deviation.png to build/demo/arm_<time>/
   route            the smallest demo: topology node and route client exchange the
                    lecture building's map and the route Room23 -> Room12
   launch FILE      start a node set from a YAML launch file (rki_launch FILE [--single-process] ...)
@@ -58,6 +61,21 @@ case "$cmd" in
       rki_bag_plot "$out/bag" --out "$out" 2>/dev/null | sed 's/^/run.sh: /' || echo "run.sh: plotting the bag failed" >&2
     fi
     echo "run.sh: bag $out/bag, summary $out/summary.json, picture $out/mobile_summary.png"
+    exit $rc ;;
+  arm)
+    shift
+    out="build/demo/arm_$(date +%Y%m%d-%H%M%S)"
+    mkdir -p "$out"
+    echo "run.sh: arm demo, output in $out/"
+    rc=0
+    for s in feedforward axis axis_feedforward decoupled linear_state; do
+      echo "run.sh: structure $s"
+      rki_launch src/rki_sim_bridge/launch/arm_demo.yaml --set "axis_control.structure=$s" \
+        --set "arm_demo.summary_file=$out/$s.json" --set "recorder.output=$out/$s" "$@" 2>&1 | grep -E "\[arm_demo\]|\[launch\]|ERROR|FATAL" || true
+      [[ -f "$out/$s.json" ]] || rc=1
+    done
+    python -m rki_sim_bridge.arm_report "$out" || rc=1
+    echo "run.sh: bags $out/<structure>/, figures $out/<structure>.json and $out/tool_deviation.png"
     exit $rc ;;
   route)
     shift

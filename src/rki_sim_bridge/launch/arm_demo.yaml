@@ -1,7 +1,9 @@
 # The arm demo: the KR-160-class arm simulator (lockstep with the controller),
 # the trajectory node publishing the lecture-style test path at start-up, and
 # the axis control with one of the five structures (override with
-# --set axis_control.structure=decoupled).
+# --set axis_control.structure=decoupled). arm_demo measures the tool deviation
+# of the trajectory and ends the set after it (./run.sh arm runs this once per
+# structure and records each run).
 nodes:
   - name: arm_sim
     package: rki_sim_bridge
@@ -15,3 +17,14 @@ nodes:
     package: rki_manipulator
     executable: axis_control_node
     parameters: {robot: kr160, structure: axis_feedforward}
+  - name: recorder
+    package: rki_sim_bridge
+    executable: bag_recorder_node
+    parameters:
+      output: build/demo/arm_demo_%Y%m%d-%H%M%S/bag
+      topics: [/joint_states, /joint_trajectory, /axis_control_state, /current_command, /effort_command]
+      use_sim_time: true
+      compression: zstd
+  - name: arm_demo
+    package: rki_sim_bridge
+    executable: arm_demo_node

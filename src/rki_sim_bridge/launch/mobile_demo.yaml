@@ -30,9 +30,9 @@ nodes:
   - name: recorder
     executable: bag_recorder_node
     parameters:
-      output: build/demo/mobile_demo_bag
+      output: build/demo/mobile_demo_%Y%m%d-%H%M%S/bag
   - name: mobile_demo
     executable: mobile_demo_node
     parameters:
       goal: Room12
-      summary_file: build/demo/mobile_demo_summary.json
+      summary_file: build/demo/mobile_demo_summary.json   # run.sh puts it next to the bag

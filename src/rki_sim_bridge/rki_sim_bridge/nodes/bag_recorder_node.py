@@ -30,8 +30,9 @@ from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
 
 PARAMS = [
-    Param("output", "", "Bag directory to create; '' (the default) makes rosbag2_YYYY_MM_DD-HH_MM_SS in the "
-          "working directory. An existing directory stops start-up (a bag is never overwritten).", read_only=True),
+    Param("output", "", "Bag directory to create; strftime codes are expanded (e.g. run_%Y%m%d-%H%M%S); '' (the "
+          "default) makes rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory. An existing directory stops start-up "
+          "(a bag is never overwritten).", read_only=True),
     Param("topics", [""], "Topics to record (absolute or relative to the node's namespace); [''] (the default) "
           "records every topic that appears, except those matching 'exclude'.", read_only=True),
     Param("exclude", "^/(rosout|parameter_events)$", "Regular expression of topic names not to record when "
@@ -106,7 +107,7 @@ class BagRecorderNode(Node):
             raise ValueError(f"parameter 'exclude' = '{p['exclude']}' is not a regular expression: {exc}") from exc
         wanted = [t for t in p["topics"] if t.strip()]
         self._wanted = {self.resolve_topic_name(t) for t in wanted} if wanted else None
-        out = p["output"] or datetime.now().strftime("rosbag2_%Y_%m_%d-%H_%M_%S")
+        out = datetime.now().strftime(p["output"] or "rosbag2_%Y_%m_%d-%H_%M_%S")
         self._use_sim_time = bool(self.get_parameter("use_sim_time").value)
         try:
             self.writer = BagWriter(Path(out), SplitPolicy(int(p["max_bag_size"]), int(p["max_bag_duration"] * 1e9)),
