@@ -14,7 +14,12 @@ LAUNCH = Path(__file__).resolve().parents[1] / "src" / "rki_sim_bridge" / "launc
 
 @pytest.fixture
 def arm_set(launched):
-    return launched(LAUNCH)
+    """The arm demo's nodes without its supervisor (which ends the set) and its recorder."""
+    import yaml
+    spec = yaml.safe_load(LAUNCH.read_text())
+    spec["nodes"] = [n for n in spec["nodes"] if n["name"] not in ("arm_demo", "recorder")]
+    assert {n["name"] for n in spec["nodes"]} == {"arm_sim", "trajectory", "axis_control"}
+    return launched(yaml.safe_dump(spec))
 
 
 def test_lecture_path_tracked_within_a_millimetre(arm_set, rclpy_context, spin_until):
