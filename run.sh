@@ -20,6 +20,9 @@ commands:
   arm              the KR-160-class arm on the lecture-style Cartesian path under each of
                    the five control structures (one run each, recorded); prints the
                    deviation table, writes bags and tool_deviation.png to build/demo/arm_<time>/
+  replay [BAG]     plays a golden bag (mobile_tour, arm; default both) or a bag directory recorded
+                   like one into the nodes and the cores and compares their outputs with the
+                   recorded ones, as the replay tests do
   route            the smallest demo: topology node and route client exchange the
                    lecture building's map and the route Room23 -> Room12
   launch FILE      start a node set from a YAML launch file (rki_launch FILE [--single-process] ...)
@@ -77,6 +80,21 @@ case "$cmd" in
     python -m rki_sim_bridge.arm_report "$out" || rc=1
     echo "run.sh: bags $out/<structure>/, figures $out/<structure>.json and $out/tool_deviation.png"
     exit $rc ;;
+  replay)
+    shift
+    if [[ $# -eq 0 ]]; then exec python -m pytest tests/test_replay_mobile_tour.py tests/test_replay_arm.py -v; fi
+    bag="$1"; shift
+    if [[ -f "tests/test_replay_$bag.py" ]]; then exec python -m pytest "tests/test_replay_$bag.py" -v "$@"; fi
+    [[ -f "$bag/metadata.yaml" ]] || { echo "run.sh: '$bag' is neither a golden bag (mobile_tour, arm) nor a bag directory" >&2; exit 2; }
+    kind=$(python -c "
+import sys
+from rki_sim_bridge.bags import Bag
+t = Bag(sys.argv[1]).topics
+print('arm' if '/axis_control_state' in t else 'mobile_tour' if '/odometry/filtered' in t or '/odom' in t else '')" "$bag")
+    [[ -n "$kind" ]] || { echo "run.sh: '$bag' has neither the arm's nor the mobile tour's topics" >&2; exit 2; }
+    echo "run.sh: replaying $bag as a $kind bag"
+    export "RKI_REPLAY_$(echo "$kind" | tr a-z A-Z)=$(cd "$bag" && pwd)"
+    exec python -m pytest "tests/test_replay_$kind.py" -v "$@" ;;
   route)
     shift
     exec rki_launch src/rki_sim_bridge/launch/route_demo.yaml "$@" ;;

@@ -8,6 +8,7 @@ tolerances; a mismatch fails with a readable diff of the worst samples.
 from __future__ import annotations
 
 import math
+import os
 from pathlib import Path
 from typing import Callable, Iterable
 
@@ -16,6 +17,12 @@ from rclpy.serialization import deserialize_message
 from rki_sim_bridge.bags import Bag
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
+
+
+def bag_dir(bag_name: str) -> Path:
+    """The bag to replay as ``bag_name``: bags/NAME, or the directory in $RKI_REPLAY_<NAME> (./run.sh replay PATH)."""
+    override = os.environ.get(f"RKI_REPLAY_{bag_name.upper()}")
+    return Path(override) if override else BAGS / bag_name
 
 
 def get_message(msgtype: str):
@@ -27,7 +34,7 @@ def get_message(msgtype: str):
 
 def read(bag_name: str, topics: Iterable[str]) -> list[tuple[str, int, object]]:
     """(topic, receive time [ns], rclpy message) of the given topics, in bag order."""
-    bag = Bag(BAGS / bag_name)
+    bag = Bag(bag_dir(bag_name))
     wanted = set(topics)
     types = {name: get_message(info.msgtype) for name, info in bag.topics.items() if name in wanted}
     return [(m.topic, m.t_ns, deserialize_message(m.data, types[m.topic])) for m in bag.messages(wanted)]

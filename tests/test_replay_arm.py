@@ -22,7 +22,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from replay import BAGS, read
+from replay import BAGS, bag_dir, read
 
 from rki_manipulator.conversions import trajectory_from_msg
 from rki_manipulator.core.control import make_controller
@@ -53,8 +53,8 @@ def recording():
     the two streams (the recorder joined them at different moments) is the one for which the first
     50 steps after the trajectory's start replay exactly; the tests then check every step.
     """
-    if not (BAGS / "arm" / "metadata.yaml").exists():
-        pytest.fail("bags/arm is missing; record it with: python -m rki_sim_bridge.golden arm")
+    if not (bag_dir("arm") / "metadata.yaml").exists():
+        pytest.fail(f"{bag_dir('arm')} is missing; record it with: python -m rki_sim_bridge.golden arm")
     msgs = read("arm", ("/joint_states", "/joint_trajectory", "/current_command"))
     states = [m for t, _, m in msgs if t == "/joint_states"]
     commands = [m for t, _, m in msgs if t == "/current_command"]

@@ -22,7 +22,7 @@ from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rki_msgs.msg import LandmarkArray
 from sensor_msgs.msg import Imu, JointState
 
-from replay import BAGS, compare, feed, read, stamp_ns
+from replay import BAGS, bag_dir, compare, feed, read, stamp_ns
 
 from rki_mobile.conversions import yaw_of
 from rki_mobile.core.ekf import EkfConfig, LocalizationEkf
@@ -123,8 +123,8 @@ def replay_nodes(rclpy_context, spin_until, inputs):
 
 @pytest.fixture(scope="module")
 def inputs():
-    if not (BAGS / "mobile_tour" / "metadata.yaml").exists():
-        pytest.fail("bags/mobile_tour is missing; record it with: python -m rki_sim_bridge.golden mobile_tour")
+    if not (bag_dir("mobile_tour") / "metadata.yaml").exists():
+        pytest.fail(f"{bag_dir('mobile_tour')} is missing; record it with: python -m rki_sim_bridge.golden mobile_tour")
     return recorded_inputs()
 
 
