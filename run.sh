@@ -27,7 +27,9 @@ commands:
                    lecture building's map and the route Room23 -> Room12
   launch FILE      start a node set from a YAML launch file (rki_launch FILE [--single-process] ...)
   node NAME [ARGS] start one node by its executable name, e.g. ./run.sh node topology_node
-  bench [NAME]     run benchmark bench/NAME.py (all when NAME is omitted); results in bench/results/
+  bench [NAME]     run benchmark bench/NAME.py (all when NAME is omitted, then one table of every
+                   figure against its target); results in bench/results/; "bench summary" prints
+                   that table from the last results only
   setup            only set the workspace up (scripts/setup.sh; --force redoes every step)
   --help           this text
 TXT
@@ -108,6 +110,7 @@ print('arm' if '/axis_control_state' in t else 'mobile_tour' if '/odometry/filte
     exec "$exe" "$@" ;;
   bench)
     shift
+    if [[ "${1:-}" == "summary" ]]; then exec python bench/_summary.py; fi
     if [[ $# -ge 1 ]]; then
       [[ -f "bench/$1.py" ]] || { echo "run.sh: no benchmark '$1' (see ./run.sh --help)" >&2; exit 2; }
       name="$1"; shift
@@ -115,6 +118,8 @@ print('arm' if '/axis_control_state' in t else 'mobile_tour' if '/odometry/filte
     fi
     rc=0
     for b in bench/*.py; do [[ "$(basename "$b")" == _* ]] || python "$b" || rc=1; done
+    echo
+    python bench/_summary.py || rc=1
     exit $rc ;;
   *)
     echo "run.sh: unknown command '$cmd'" >&2; usage >&2; exit 2 ;;
