@@ -33,6 +33,7 @@ setup(
             'bag_player_node = rki_sim_bridge.nodes.bag_player_node:main',
             'tour_driver_node = rki_sim_bridge.nodes.tour_driver_node:main',
             'mobile_demo_node = rki_sim_bridge.nodes.mobile_demo_node:main',
+            'arm_demo_node = rki_sim_bridge.nodes.arm_demo_node:main',
             'cell_sim_node = rki_sim_bridge.nodes.cell_sim_node:main',
         ],
     },
