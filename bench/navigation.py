@@ -9,7 +9,11 @@ R + 0.15 m, and the :class:`Navigator` drives the core :class:`MobileSim` with
 R = λ(d) R_Hind + (1 - λ(d)) R_Bahn (lecture 2.1, four zones). Obstacles on the
 way that the map does not know: the world's own unmapped obstacles (a box, a
 trolley, a bin) and 1-2 random boxes per episode placed on the planned path
-(passable: a path with radius R + 0.1 must still exist).
+(passable: a path with radius R + 0.1 must still exist). Each episode's route is then
+checked on the *true* map (map plus every unmapped obstacle) with radius R + 0.1 between
+the doors it crosses; if the boxes block it after all, they are drawn again with another
+seed (up to 5 times), else the episode is reported as "blocked by construction" and left
+out of goal_rate (never silently dropped).
 
 Closed loop, 50 Hz navigator step: all sensors at the core's default rates
 (sonar and laser 10 Hz, bumper, encoders, gyro 50 Hz, landmarks 5 Hz) with the
@@ -20,7 +24,8 @@ shifted by the cabin offset). Ground truth is used only for the figures.
 
 Figures:
 
-* goal_rate: episodes whose goal was reached (target >= 0.95).
+* goal_rate: episodes whose goal was reached, of those not blocked by construction
+  (target >= 0.95).
 * collisions: bumper contact events (rising edges of any sector; target 0).
 * mean_path_deviation_m: mean true distance to the planned path over the
   ground-truth samples with λ = 0 (outside avoidance) while driving.
@@ -29,7 +34,8 @@ Figures:
   in simulated time (target <= one sensor period + 10 ms = 110 ms). Natural
   entries are rare, so each episode also injects one phantom point 0.03 m in
   front of the footprint into one laser scan while the robot drives (a person
-  stepping in); both kinds are reported.
+  stepping in); both kinds are reported. While the navigator backs off out of the
+  collision zone (mode RETREAT, after it has stopped) no new natural event starts.
 * room23_to_room12_s: the lecture route Room23 -> Corridor22 -> Elevator2 ->
   (ride) -> Elevator1 -> Corridor1 -> Room12 in episode 0 (no random boxes).
 
@@ -160,6 +166,39 @@ def place_boxes(rng: np.random.Generator, world, maps: dict[int, PolygonMap], le
     return out
 
 
+def true_map(world, maps: dict[int, PolygonMap], floor: int, extra: list[Obstacle]) -> PolygonMap:
+    """The floor as it really is: the map plus every unmapped obstacle (the world's and the random boxes)."""
+    base = maps[floor]
+    unmapped = [o.polygon for o in world.unmapped_obstacles if o.floor == floor] + \
+        [o.polygon for o in extra if o.floor == floor]
+    return PolygonMap.create(base.bounds, list(base.obstacles) + unmapped, base.walls)
+
+
+def route_blocked(world, maps: dict[int, PolygonMap], legs: list[tuple[int, np.ndarray]], extra: list[Obstacle],
+                  radius: float) -> str:
+    """Why the route is blocked by construction ("" if it is passable).
+
+    Checked on the true map (mapped geometry plus all unmapped obstacles) with the given
+    radius, piecewise between the doors the route crosses (the goal module's waypoints;
+    a piece may detour through other rooms, as a replan may).
+    """
+    for floor, path in legs:
+        tm = true_map(world, maps, floor, extra)
+        doors = np.array([d.position for d in world.doors if world.region(d.regions[0]).floor == floor])
+        cut = [0]
+        for i in range(1, len(path) - 1):
+            if len(doors) and np.min(np.hypot(*(doors - path[i]).T)) < 1e-6:
+                cut.append(i)
+        cut.append(len(path) - 1)
+        for a, b in zip(cut[:-1], cut[1:]):
+            try:
+                PLANNERS["visibility"](tm, path[a], path[b], radius)
+            except RkiError as exc:
+                return (f"floor {floor}: no way with radius {radius:.2f} m from ({path[a][0]:.2f}, "
+                        f"{path[a][1]:.2f}) to ({path[b][0]:.2f}, {path[b][1]:.2f}): {exc}")
+    return ""
+
+
 # ------------------------------------------------------------------------------ one episode
 def episode(k: int, seed: int, base_world, maps, topo, start_region: str, goal: str, boxes: int,
             record: bool = False) -> dict:
@@ -176,6 +215,20 @@ def episode(k: int, seed: int, base_world, maps, topo, start_region: str, goal: 
     start_xy = dry.free_point(maps[reg.floor], np.array([sx, sy]), dry.plan_radius + 0.05, 1.5)
     legs = dry.plan_preview(goal, reg.floor, float(start_xy[0]), float(start_xy[1]))
     extra = place_boxes(rng, base_world, maps, legs, boxes, R)
+    # an episode whose way the random boxes really block is not the navigator's fault: check the
+    # true map with R + 0.1 (the avoidance needs R + its side margin of 0.08) and draw the boxes
+    # again with another seed; after 5 attempts the episode counts as "blocked by construction"
+    route_check = "passable"
+    why = route_blocked(base_world, maps, legs, extra, R + 0.1)
+    attempt = 0
+    while why and attempt < 5:
+        attempt += 1
+        extra = place_boxes(np.random.default_rng([seed, k, attempt]), base_world, maps, legs, boxes, R)
+        why_new = route_blocked(base_world, maps, legs, extra, R + 0.1)
+        route_check = f"regenerated {attempt}x ({why})" if not why_new else route_check
+        why = why_new
+    if why:
+        route_check = f"blocked by construction: {why}"
     world = dataclasses.replace(base_world, unmapped_obstacles=base_world.unmapped_obstacles + tuple(extra),
                                 _cache={})
     th0 = float(rng.uniform(-math.pi, math.pi))
@@ -217,6 +270,7 @@ def episode(k: int, seed: int, base_world, maps, topo, start_region: str, goal: 
     last = status
     t0 = sim.time
     lam_now = 0.0
+    backing_off = False
     geo_segments = {f: world.geometry(f).segments for f in world.floor_numbers}
     while gm.state not in (GoalState.REACHED, GoalState.FAILED) and sim.time < t_limit:
         for s in sim.step(PERIOD):
@@ -232,7 +286,8 @@ def episode(k: int, seed: int, base_world, maps, topo, start_region: str, goal: 
                                     s.range_min, s.range_max)
                 nav.update_readings(rd)
                 gap = float(np.nanmin(np.where(np.isneginf(s.ranges), s.range_min, s.ranges)))
-                if gap < nav_cfg.zones.d_collision and pending is None and abs(last.v) + abs(last.omega) > 0:
+                if gap < nav_cfg.zones.d_collision and pending is None and abs(last.v) + abs(last.omega) > 0 \
+                        and not backing_off:
                     pending, pending_kind = s.stamp, "natural"
             elif isinstance(s, LaserScanSample):
                 ranges = s.ranges.copy()
@@ -245,7 +300,7 @@ def episode(k: int, seed: int, base_world, maps, topo, start_region: str, goal: 
                                                    s.range_min, s.range_max))
                 fin = ranges[np.isfinite(ranges)]
                 if len(fin) and fin.min() - R < nav_cfg.zones.d_collision and pending is None \
-                        and abs(last.v) + abs(last.omega) > 0:
+                        and abs(last.v) + abs(last.omega) > 0 and not backing_off:
                     pending, pending_kind = s.stamp, "natural"
             elif isinstance(s, BumperSample):
                 nav.update_bumper(s.stamp, s.contacts)
@@ -285,6 +340,8 @@ def episode(k: int, seed: int, base_world, maps, topo, start_region: str, goal: 
         nav.update_pose(sim.time, ekf.pose)
         last = gm.step(sim.time, sim.floor, sim.in_elevator_ride)
         lam_now = last.nav.lam if last.nav is not None else 0.0
+        # the robot already stopped for this obstacle and now leaves the collision zone slowly
+        backing_off = last.nav is not None and last.nav.mode == Mode.RETREAT
         if pending is not None and last.v == 0.0 and last.omega == 0.0:
             (reactions_inj if pending_kind == "injected" else reactions_nat).append(1000.0 * (sim.time - pending))
             pending = None
@@ -292,6 +349,7 @@ def episode(k: int, seed: int, base_world, maps, topo, start_region: str, goal: 
     reached = gm.state == GoalState.REACHED
     out = {
         "episode": k, "start": start_region, "goal": goal, "route": list(gm.route), "reached": reached,
+        "route_check": route_check, "blocked_by_construction": route_check.startswith("blocked"),
         "outcome": gm.state.value, "reason": gm.reason or ("time limit" if not reached and
                                                            gm.state != GoalState.FAILED else ""),
         "time_s": sim.time - t0, "planned_length_m": length, "random_boxes": len(extra),
@@ -372,7 +430,11 @@ def main() -> int:
               f"bumps {r['bumper_contacts']} min gap {r['min_true_gap_m']:.3f} m "
               f"dev {r['mean_deviation_m']:.3f} m replans {r['replans']} {r['reason']}", flush=True)
     n = len(results)
-    goal_rate = sum(r["reached"] for r in results) / n
+    # episodes the random boxes block for real count separately (none so far: they are drawn again)
+    fair = [r for r in results if not r["blocked_by_construction"]]
+    n_blocked = n - len(fair)
+    n_regen = sum(1 for r in results if r["route_check"].startswith("regenerated"))
+    goal_rate = sum(r["reached"] for r in fair) / max(len(fair), 1)
     collisions = sum(r["bumper_contacts"] for r in results)
     dev_n = sum(r["deviation_samples"] for r in results)
     mean_dev = sum(r["deviation_sum"] for r in results) / max(dev_n, 1)
@@ -385,6 +447,7 @@ def main() -> int:
     checks = {"goal_rate": goal_rate >= TARGETS["goal_rate"], "collisions": collisions <= TARGETS["collisions"],
               "reaction_ms": bool(allr) and reaction <= TARGETS["reaction_ms"]}
     rows = [("episodes", f"{n}", "", ""),
+            ("  blocked by construction / redrawn", f"{n_blocked} / {n_regen}", "", ""),
             ("goal_rate", f"{goal_rate:.3f}", f">= {TARGETS['goal_rate']}", checks["goal_rate"]),
             ("collisions (bumper contacts)", f"{collisions}", f"<= {TARGETS['collisions']}", checks["collisions"]),
             ("mean_path_deviation_m (λ = 0)", f"{mean_dev:.3f}", "", ""),
@@ -400,6 +463,7 @@ def main() -> int:
     wall = time.perf_counter() - wall0
     out = {
         "benchmark": "navigation", "world": "lecture_building", "episodes": n, "goal_rate": goal_rate,
+        "episodes_blocked_by_construction": n_blocked, "episodes_redrawn": n_regen,
         "collisions": collisions, "mean_path_deviation_m": mean_dev,
         "reaction_ms": reaction, "reaction_ms_mean": statistics.fmean(allr) if allr else math.nan,
         "reaction_events_injected": len(inj), "reaction_events_natural": len(nat),
@@ -414,6 +478,10 @@ def main() -> int:
             "v_max_m_s": NavigatorConfig().v_max, "planner": "visibility graph, radius R + 0.15 m",
             "obstacles": "world unmapped obstacles + 1-2 random boxes (0.3-0.5 m) per episode on the planned "
                          "path (episode 0: none added beyond the world's)",
+            "route_check": "each episode's route is checked on the true map (map + all unmapped obstacles) "
+                           "with radius R + 0.1 m between the doors it crosses; a blocked one gets new boxes "
+                           "(up to 5 draws), else it counts as blocked by construction and is left out of "
+                           "goal_rate",
             "reaction": "sim time from the stamp of the scan with a point in the collision zone to the first "
                         "step commanding v = w = 0; injected = one phantom laser point 0.03 m ahead per episode",
             "zones": dataclasses.asdict(NavigatorConfig().zones),

@@ -221,3 +221,248 @@ def test_map_filter_ignores_mapped_walls_for_the_zones():
     box = [(1.0, -0.6, 0.1)]
     feed(nav, 0.05, Pose2D(), wall + box, wall + box)
     assert nav.step(0.05).lam > 0.0
+
+
+# ------------------------------------------------------------------ polygon worlds (walls and boxes)
+def rect(x0: float, y0: float, x1: float, y1: float) -> list[tuple[float, float]]:
+    return [(x0, y0), (x1, y0), (x1, y1), (x0, y1)]
+
+
+def segments_of(walls: list[tuple[float, float, float, float]], boxes: list[list[tuple[float, float]]]) -> np.ndarray:
+    """All solid segments (x0, y0, x1, y1): walls and box outlines, shape (N, 4)."""
+    segs = [tuple(w) for w in walls]
+    for b in boxes:
+        for p, q in zip(b, b[1:] + b[:1]):
+            segs.append((p[0], p[1], q[0], q[1]))
+    return np.array(segs, dtype=float)
+
+
+def ray_segments(ox: np.ndarray, oy: np.ndarray, ang: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """Range along each ray (origins ox, oy, directions ang) to the nearest segment (inf if none)."""
+    ox, oy = np.broadcast_to(ox, ang.shape), np.broadcast_to(oy, ang.shape)
+    dx, dy = np.cos(ang)[:, None], np.sin(ang)[:, None]
+    px, py = segs[None, :, 0], segs[None, :, 1]
+    ex, ey = segs[None, :, 2] - px, segs[None, :, 3] - py
+    den = dx * ey - dy * ex
+    wx, wy = px - ox[:, None], py - oy[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (wx * ey - wy * ex) / den
+        u = (wx * dy - wy * dx) / den
+    hit = (np.abs(den) > 1e-12) & (t > 1e-9) & (u >= 0.0) & (u <= 1.0)
+    return np.where(hit, t, np.inf).min(axis=1)
+
+
+def feed_world(nav: Navigator, t: float, pose: Pose2D, segs: np.ndarray) -> None:
+    """Front laser (181 beams, 180°) and a 16 x 25° sonar ring (nearest echo in the cone) in a segment world."""
+    nav.update_pose(t, pose)
+    las_ang = np.linspace(-math.pi / 2, math.pi / 2, 181)
+    r_l = ray_segments(np.array(pose.x), np.array(pose.y), pose.theta + las_ang, segs)
+    r_l[r_l > 20.0] = np.inf
+    nav.update_readings(laser_readings(t, -math.pi / 2, math.pi / 180, r_l, 0.05, 20.0))
+    off = np.linspace(-math.radians(12.5), math.radians(12.5), 9)
+    b = pose.theta + SONAR_B
+    ang = (b[:, None] + off[None, :]).ravel()
+    ox = np.repeat(pose.x + R * np.cos(b), len(off))
+    oy = np.repeat(pose.y + R * np.sin(b), len(off))
+    r_s = ray_segments(ox, oy, ang, segs).reshape(16, len(off)).min(axis=1)
+    r_s[r_s > 5.0] = np.inf
+    nav.update_readings(sonar_readings(t, SONAR_B, r_s, R, math.radians(25), 0.05, 5.0))
+    nav.update_bumper(t, np.zeros(8, dtype=bool))
+
+
+def true_gap_segments(pose: Pose2D, segs: np.ndarray) -> float:
+    """Distance from the footprint to the nearest segment [m]."""
+    p = np.array([pose.x, pose.y])
+    a, e = segs[:, :2], segs[:, 2:] - segs[:, :2]
+    t = np.clip(((p - a) * e).sum(1) / np.maximum((e * e).sum(1), 1e-12), 0.0, 1.0)
+    return float(np.min(np.hypot(*(a + t[:, None] * e - p).T))) - R
+
+
+def step_pose(pose: Pose2D, v: float, w: float, dt: float) -> Pose2D:
+    return Pose2D(pose.x + v * dt * math.cos(pose.theta + 0.5 * w * dt),
+                  pose.y + v * dt * math.sin(pose.theta + 0.5 * w * dt), pose.theta + w * dt)
+
+
+def drive_world(nav: Navigator, pose: Pose2D, segs: np.ndarray, t_end: float, dt: float = 0.05):
+    """Closed loop of the navigator in a segment world; returns the states and poses."""
+    states, poses = [], []
+    t = 0.0
+    while t < t_end:
+        feed_world(nav, t, pose, segs)
+        st = nav.step(t)
+        states.append(st)
+        poses.append(pose)
+        if st.mode == Mode.GOAL_REACHED:
+            break
+        pose = step_pose(pose, st.v, st.omega, dt)
+        t += dt
+    return states, poses
+
+
+CORRIDOR_WALLS = [(-1.0, -1.0, 13.0, -1.0), (-1.0, 1.0, 13.0, 1.0)]
+
+
+def corridor_nav(walls: list, path_end: float = 10.0) -> Navigator:
+    """A navigator whose map knows the corridor walls (not the boxes) and a straight path along y = 0."""
+    pmap = PolygonMap.create((-2.0, -3.0, 14.0, 3.0), [], walls)
+    nav = Navigator(NavigatorConfig(), MapFilter(pmap.clearance, 0.15))
+    nav.set_path(np.array([[0.0, 0.0], [path_end, 0.0]]), stamp=0.0)
+    return nav
+
+
+def test_box_in_a_corridor_that_leaves_room_is_passed_without_stopping():
+    """An unmapped 0.5 m box in the middle of a 2 m corridor (0.75 m left on each side) is passed.
+
+    Before, the goal direction of R_Hind (the carrot behind the box) and the flipping between
+    the two sides made the robot circle in front of such boxes until the way counted as blocked.
+    """
+    box = rect(4.0, -0.25, 4.5, 0.25)
+    segs = segments_of(CORRIDOR_WALLS, [box])
+    nav = corridor_nav(CORRIDOR_WALLS)
+    states, poses = drive_world(nav, Pose2D(0.0, 0.0, 0.0), segs, 60.0)
+    assert states[-1].mode == Mode.GOAL_REACHED, states[-1]
+    assert not any(s.announcement for s in states) and not any(s.replan_requested for s in states)
+    assert min(true_gap_segments(p, segs) for p in poses) > nav.config.zones.d_collision
+    assert max(abs(p.y) for p in poses) > 0.45                  # it went around the box
+    assert states[-1].stamp < 40.0
+    assert abs(poses[-1].y) < 0.1 and states[-1].lam == 0.0   # back on the path, λ back to 0
+
+
+def test_box_is_passed_on_the_side_with_room_even_if_the_other_side_is_nearer():
+    """The side with the nearer edge (0.25 m off the path) leaves only 0.55 m to the wall; the robot
+    must take the other side (0.95 m), found by the local grid search, not the nearer dead end."""
+    walls = [(-1.0, -1.3, 13.0, -1.3), (-1.0, 0.8, 13.0, 0.8)]
+    box = rect(4.0, -0.35, 4.6, 0.25)
+    segs = segments_of(walls, [box])
+    nav = corridor_nav(walls)
+    states, poses = drive_world(nav, Pose2D(0.0, 0.0, 0.0), segs, 60.0)
+    assert states[-1].mode == Mode.GOAL_REACHED, states[-1]
+    assert not any(s.announcement for s in states)
+    assert min(true_gap_segments(p, segs) for p in poses) > 0.0
+    beside = [p.y for p in poses if 4.0 <= p.x <= 4.6]
+    assert beside and max(beside) < -0.35                        # below the box, where the room is
+
+
+def test_two_unmapped_posts_with_a_door_wide_gap_are_passed_through_the_gap():
+    """Two unmapped posts 0.8 m apart on the path: the sonar arcs (±12.5° wide) would close the gap;
+    echoes that a laser point explains are dropped, so the robot drives through."""
+    posts = [rect(4.0, 0.4, 4.3, 0.7), rect(4.0, -0.7, 4.3, -0.4)]
+    segs = segments_of(CORRIDOR_WALLS, posts)
+    nav = corridor_nav(CORRIDOR_WALLS, 8.0)
+    states, poses = drive_world(nav, Pose2D(0.0, 0.0, 0.0), segs, 40.0)
+    assert states[-1].mode == Mode.GOAL_REACHED
+    assert not any(s.announcement for s in states)
+    assert min(true_gap_segments(p, segs) for p in poses) > nav.config.zones.d_collision
+    through = [abs(p.y) for p in poses if 4.0 <= p.x <= 4.3]
+    assert through and max(through) < 0.15                     # through the gap, not around the posts
+
+
+def test_obstacle_staying_in_the_collision_zone_stops_then_the_robot_backs_off():
+    """A box 3 cm in front: v = ω = 0 at once; after backoff_delay the robot backs off slowly until
+    it is out of the collision zone, never moving toward the box meanwhile; no bumper contact."""
+    box = rect(0.25 + 0.03, -0.3, 0.6, 0.3)
+    segs = segments_of(CORRIDOR_WALLS, [box])
+    nav = corridor_nav(CORRIDOR_WALLS)
+    nav._v = 0.4
+    c = nav.config
+    pose, t, dt = Pose2D(0.0, 0.0, 0.0), 0.0, 0.05
+    states, gaps = [], []
+    while t < 3.0:
+        feed_world(nav, t, pose, segs)
+        st = nav.step(t)
+        states.append(st)
+        gaps.append(true_gap_segments(pose, segs))
+        pose = step_pose(pose, st.v, st.omega, dt)
+        t += dt
+    assert states[0].mode == Mode.STOP and states[0].v == 0.0 and states[0].omega == 0.0
+    early = [s for s in states if s.stamp < c.backoff_delay - 1e-9]
+    assert all(s.v == 0.0 and s.omega == 0.0 for s in early)
+    backing = [s for s in states if s.mode == Mode.RETREAT]
+    assert backing and all(-c.retreat_speed - 1e-12 <= s.v < 0.0 for s in backing)
+    assert all(s.v <= 0.0 for s, g in zip(states, gaps) if g < c.zones.d_collision)
+    assert gaps[-1] >= c.zones.d_collision and min(gaps) > 0.0
+
+
+def test_fully_blocked_corridor_is_announced_and_the_goal_fails_with_a_reason():
+    """A box wall across the whole corridor: the robot stops outside the collision zone, announces
+    the blocked way, asks for a replan; the goal module finds no other way and reports FAILED."""
+    from rki_mobile.core.navigation import GoalManager, GoalPose, GoalState
+    from rki_mobile.core.topology import TopologicalMap, TopoNode
+    walls = [(-1.0, -1.0, 13.0, -1.0), (-1.0, 1.0, 13.0, 1.0), (-1.0, -1.0, -1.0, 1.0), (13.0, -1.0, 13.0, 1.0)]
+    wall_of_boxes = rect(5.0, -1.0, 5.5, 1.0)
+    segs = segments_of(walls, [wall_of_boxes])
+    topo = TopologicalMap()
+    topo.add_node(TopoNode("Corridor", "corridor", 1, 6.0, 0.0))
+    pmap = PolygonMap.create((-1.0, -1.0, 13.0, 1.0), [], walls)
+    nav = Navigator(NavigatorConfig())
+    pose = Pose2D(1.0, 0.0, 0.0)
+    nav.update_pose(0.0, pose)
+    gm = GoalManager(topo, {1: pmap}, nav, lambda f: None, lambda f, x, y: "Corridor")
+    assert gm.set_goal(GoalPose(10.0, 0.0, 1), 0.0, 1).state == GoalState.DRIVING
+    t, dt, gaps, said = 0.0, 0.05, [], 0
+    while t < 90.0 and gm.state not in (GoalState.FAILED, GoalState.REACHED):
+        feed_world(nav, t, pose, segs)
+        st = gm.step(t, 1)
+        said += bool(st.nav is not None and st.nav.announcement)
+        gaps.append(true_gap_segments(pose, segs))
+        pose = step_pose(pose, st.v, st.omega, 0.05)
+        t += dt
+    assert gm.state == GoalState.FAILED and "blocked" in gm.reason, gm.reason
+    assert said >= 1 and any(e.startswith("replan") for _, e in gm.events)
+    assert min(gaps) > 0.0 and pose.x < 5.0 - R
+    assert not nav.has_path                                     # the robot stands
+
+
+def test_blocking_points_are_the_blocking_obstacle_only():
+    """For the replan only the obstacle in the way is reported (with what was seen of it), not
+    another unmapped one nearby that leaves a gap the robot fits through."""
+    in_the_way = rect(1.0, -0.4, 1.4, 0.4)
+    beside = rect(1.0, 1.2, 1.4, 1.5)              # 0.8 m beyond the first: a separate obstacle
+    segs = segments_of([], [in_the_way, beside])
+    nav = straight_nav()
+    for k in range(3):
+        feed_world(nav, 0.05 * k, Pose2D(), segs)
+        nav.step(0.05 * k)
+    pts = nav.blocking_points()
+    assert len(pts) >= 3
+    assert np.all((pts[:, 0] > 0.9) & (pts[:, 0] < 1.5) & (np.abs(pts[:, 1]) < 0.5)), pts
+    assert np.max(pts[:, 1]) > 0.3 and np.min(pts[:, 1]) < -0.3   # its whole front, not a part
+
+
+def box_points(x0: float, y0: float, x1: float, y1: float, step: float = 0.02) -> np.ndarray:
+    """Points on a rectangle's outline (robot frame)."""
+    xs, ys = np.arange(x0, x1 + 1e-9, step), np.arange(y0, y1 + 1e-9, step)
+    return np.vstack([np.column_stack((xs, np.full(len(xs), y0))), np.column_stack((xs, np.full(len(xs), y1))),
+                      np.column_stack((np.full(len(ys), x0), ys)), np.column_stack((np.full(len(ys), x1), ys))])
+
+
+def test_avoidance_keeps_the_committed_side_and_goes_along_the_edge():
+    """A box straight ahead, a bit more to the left: free choice passes it on the right; with the
+    left side committed the heading stays left of the goal direction, just clear of the box's edge."""
+    from rki_mobile.core.navigation import AvoidanceConfig, avoidance_command, free_distance
+    cfg = AvoidanceConfig()
+    pts = box_points(0.8, -0.2, 1.2, 0.3)
+    free = avoidance_command(pts, 0.0, cfg, goal_distance=2.0)
+    assert not free.goal_open and free.side == -1 and free.heading < 0.0
+    kept = avoidance_command(pts, 0.0, cfg, side=1, goal_distance=2.0)
+    assert kept.side == 1 and kept.heading > 0.0 and kept.v > 0.0
+    r_m = cfg.robot_radius + cfg.side_margin
+    assert free_distance(pts, np.array([kept.heading]), r_m, cfg.horizon)[0] >= cfg.clear_distance
+    # the edge: 10° closer to the goal direction is not open any more
+    assert free_distance(pts, np.array([kept.heading - math.radians(10)]), r_m, cfg.horizon)[0] < 2.0
+
+
+def test_avoidance_switches_side_only_when_nothing_is_open_there():
+    """The committed (right) side is kept while a heading on it is free for min_clear, though for
+    less than clear_distance (a short move); only a right side closed even for min_clear makes
+    R_Hind switch to the left."""
+    from rki_mobile.core.navigation import AvoidanceConfig, avoidance_command
+    cfg = AvoidanceConfig()
+    box = box_points(0.45, -0.3, 0.9, 0.3)
+    wall = np.column_stack((np.arange(-1.0, 3.0, 0.02), np.full(200, -0.8)))
+    cmd = avoidance_command(np.vstack((box, wall)), 0.0, cfg, side=-1, goal_distance=2.0)
+    assert cmd.side == -1 and cmd.heading < 0.0 and not cmd.blocked
+    assert cfg.min_clear <= cmd.free_chosen < cfg.clear_distance
+    closed = np.column_stack((np.arange(-1.0, 3.0, 0.02), np.full(200, -0.4)))
+    cmd = avoidance_command(np.vstack((box, closed)), 0.0, cfg, side=-1, goal_distance=2.0)
+    assert cmd.side == 1 and cmd.heading > 0.0

@@ -146,6 +146,13 @@ class PathFollower:
         t = (s - self._cum[i]) / self._len[i]
         return self.path[i] + t * (self.path[i + 1] - self.path[i])
 
+    def points_at(self, s: np.ndarray) -> np.ndarray:
+        """The path points at the arc lengths s (each clamped to [0, length]), shape (K, 2) [m]."""
+        ss = np.clip(np.asarray(s, dtype=float).reshape(-1), 0.0, self.length)
+        i = np.clip(np.searchsorted(self._cum, ss, side="right") - 1, 0, len(self._len) - 1)
+        t = (ss - self._cum[i]) / self._len[i]
+        return self.path[i] + t[:, None] * (self.path[i + 1] - self.path[i])
+
     def distance_to_path(self, points: np.ndarray) -> np.ndarray:
         """Distance of each point to the whole polyline, shape (P,) [m]."""
         q = np.asarray(points, dtype=float).reshape(-1, 2)
