@@ -10,19 +10,26 @@
   connections between sweep blocks (boustrophedon).
 
 :func:`swept_raster` measures the area a disc-shaped robot sweeps along a
-driven trajectory on a fine raster (the driven coverage).
+driven trajectory on a fine raster (the driven coverage); :func:`sweepable_raster`
+the area it can sweep at all: the points within r of a configuration that keeps
+the clearance r + m and is connected to the start (the bound of the driven coverage).
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Sequence
 
 import numpy as np
 
+from rki_mobile.core.coverage.boundary import _dp, clearance_field, component_mask
 from rki_mobile.core.coverage.henrich_graf import CoveragePlan
 from rki_mobile.core.errors import InvalidInput
+from rki_mobile.core.planning.polygon_map import PolygonMap
 
-__all__ = ["CoverageMetrics", "evaluate", "count_turns", "swept_raster"]
+__all__ = ["CoverageMetrics", "evaluate", "count_turns", "swept_raster", "sweepable_raster"]
+
+_SIMPLIFY = 1e-4  # [m] thinning of a trajectory before the swept area is measured
 
 
 @dataclass(frozen=True)
@@ -110,9 +117,11 @@ def swept_raster(origin: tuple[float, float], step: float, shape: tuple[int, int
                  radius: float) -> np.ndarray:
     """Raster points within ``radius`` of a trajectory (the area a disc robot swept).
 
-    The trajectory is densified to at most step / 4 between samples, so every
-    raster point within radius - step / 8 of the polyline is marked and none
-    farther than radius from it.
+    The distance of every raster point to the trajectory polyline is computed
+    exactly (tiles of the raster against the segments near them) after thinning
+    the polyline to 0.1 mm (Douglas-Peucker), so a point is marked if it lies
+    within ``radius`` - 0.1 mm of the trajectory and never if farther than
+    ``radius`` + 0.1 mm.
 
     Args:
         origin: Position of raster point (0, 0) (x, y) [m].
@@ -131,24 +140,96 @@ def swept_raster(origin: tuple[float, float], step: float, shape: tuple[int, int
     out = np.zeros((ny, nx), dtype=bool)
     if len(tr) == 0:
         return out
-    pts = [tr[:1]]
-    for a, b in zip(tr[:-1], tr[1:]):
-        k = max(1, int(math.ceil(np.hypot(*(b - a)) / (step / 4))))
-        t = (np.arange(1, k + 1) / k)[:, None]
-        pts.append(a + t * (b - a))
-    p = np.vstack(pts)
-    w = int(math.ceil(radius / step)) + 1
-    off = np.arange(-w, w + 1)
-    oy, ox = np.meshgrid(off, off, indexing="ij")
-    oy, ox = oy.ravel(), ox.ravel()
-    base_x = np.round((p[:, 0] - origin[0]) / step).astype(np.int64)
-    base_y = np.round((p[:, 1] - origin[1]) / step).astype(np.int64)
-    chunk = max(1, 2_000_000 // len(ox))
-    for i in range(0, len(p), chunk):
-        ix = base_x[i:i + chunk, None] + ox[None, :]
-        iy = base_y[i:i + chunk, None] + oy[None, :]
-        dx = origin[0] + ix * step - p[i:i + chunk, 0:1]
-        dy = origin[1] + iy * step - p[i:i + chunk, 1:2]
-        ok = (dx * dx + dy * dy <= radius * radius) & (ix >= 0) & (ix < nx) & (iy >= 0) & (iy < ny)
-        out[iy[ok], ix[ok]] = True
+    keep = np.ones(len(tr), dtype=bool)
+    keep[1:] = np.hypot(*np.diff(tr, axis=0).T) > 1e-9
+    tr = tr[keep]
+    if len(tr) > 2:  # Douglas-Peucker to 0.1 mm: a driven trajectory is mostly straight
+        tr = tr[_dp(tr, _SIMPLIFY)]
+    a = tr[:-1] if len(tr) > 1 else tr
+    b = tr[1:] if len(tr) > 1 else tr
+    lo, hi = np.minimum(a, b) - radius, np.maximum(a, b) + radius
+    d = b - a
+    ll = np.where((d * d).sum(axis=1) > 0, (d * d).sum(axis=1), 1.0)
+    r2 = radius * radius + 1e-12
+    t = max(8, int(math.ceil(max(4 * radius, 0.5) / step)))  # tile side in raster points
+    for i0 in range(0, ny, t):
+        for j0 in range(0, nx, t):
+            i1, j1 = min(ny, i0 + t), min(nx, j0 + t)
+            bx0, by0 = origin[0] + j0 * step, origin[1] + i0 * step
+            bx1, by1 = origin[0] + (j1 - 1) * step, origin[1] + (i1 - 1) * step
+            near = np.nonzero((lo[:, 0] <= bx1) & (hi[:, 0] >= bx0) & (lo[:, 1] <= by1) & (hi[:, 1] >= by0))[0]
+            if len(near) == 0:
+                continue
+            gx, gy = np.meshgrid(origin[0] + np.arange(j0, j1) * step, origin[1] + np.arange(i0, i1) * step)
+            px, py = gx.ravel(), gy.ravel()
+            hit = np.zeros(len(px), dtype=bool)
+            chunk = max(1, 2_000_000 // len(px))
+            for k in range(0, len(near), chunk):
+                sel = near[k:k + chunk]
+                ax, ay, dx, dy = a[sel, 0], a[sel, 1], d[sel, 0], d[sel, 1]
+                u = np.clip(((px[:, None] - ax) * dx + (py[:, None] - ay) * dy) / ll[sel], 0.0, 1.0)
+                ex, ey = px[:, None] - ax - u * dx, py[:, None] - ay - u * dy
+                hit |= np.any(ex * ex + ey * ey <= r2, axis=1)
+            out[i0:i1, j0:j1] = hit.reshape(i1 - i0, j1 - j0)
     return out
+
+
+def sweepable_raster(pmap: PolygonMap, origin: tuple[float, float], step: float, shape: tuple[int, int],
+                     radius: float, margin: float | Sequence[float], seeds: np.ndarray,
+                     region: Sequence[Sequence[float]] | None = None, points: np.ndarray | None = None,
+                     config_step: float | None = None) -> np.ndarray:
+    """Raster points a disc robot can sweep at all: within r of a reachable configuration with clearance r + m.
+
+    A configuration is a centre position x with f(x) >= r + m (f: distance to the
+    nearest wall, obstacle, region edge or obstacle point, see
+    :func:`.boundary.clearance_field`); the reachable ones are those 4-connected, on
+    a raster of spacing ``config_step``, to the configuration nearest a seed (within
+    m + 2 config_step of it). A point is sweepable if it lies within r of a
+    reachable configuration; such a point is free by construction. This is the
+    bound of the driven coverage of any plan that keeps the margin m.
+
+    Args:
+        pmap: The true map (all obstacles).
+        origin: Position of raster point (0, 0) (x, y) [m] (as for :func:`swept_raster`).
+        step: Raster spacing [m].
+        shape: (ny, nx) raster points.
+        radius: Footprint radius r [m].
+        margin: Driving margin m [m] >= 0, or several (then the result has a leading axis).
+        seeds: Start point(s) (2,) or (S, 2) [m].
+        region: Region polygon (K, 2) [m] or None.
+        points: Extra obstacle points (P, 2) [m] or None.
+        config_step: Spacing of the configuration raster [m] (default step / 2; the
+            configuration raster contains the points of the result raster).
+
+    Returns:
+        Boolean mask (ny, nx), or (M, ny, nx) for M margins.
+
+    Raises:
+        InvalidInput: Non-positive step or negative radius/margin.
+    """
+    if not (math.isfinite(step) and step > 0 and math.isfinite(radius) and radius >= 0):
+        raise InvalidInput(f"step must be > 0 and radius >= 0 [m], got {step}, {radius}")
+    ms = np.atleast_1d(np.asarray(margin, dtype=float))
+    if not np.all(np.isfinite(ms) & (ms >= 0)):
+        raise InvalidInput(f"margin must be finite and >= 0 [m], got {margin}")
+    cs = step / 2 if config_step is None else float(config_step)
+    k = max(1, int(round(step / cs)))
+    cs = step / k
+    ny, nx = shape
+    pad = int(math.ceil(radius / cs)) + 2
+    xs = origin[0] + cs * np.arange(-pad, k * (nx - 1) + pad + 1)
+    ys = origin[1] + cs * np.arange(-pad, k * (ny - 1) + pad + 1)
+    gx, gy = np.meshgrid(xs, ys)
+    f = clearance_field(pmap, region, points)(np.column_stack((gx.ravel(), gy.ravel()))).reshape(len(ys), len(xs))
+    w = int(math.floor(radius / cs + 1e-9))
+    off = [(di, dj) for di in range(-w, w + 1) for dj in range(-w, w + 1)
+           if (di * di + dj * dj) * cs * cs <= radius * radius + 1e-12]
+    out = np.zeros((len(ms), ny, nx), dtype=bool)
+    for n, m in enumerate(ms):
+        conf = component_mask(f >= radius + m - 1e-12, xs, ys, seeds, float(m) + 2 * cs)
+        reach = np.zeros_like(conf)
+        for di, dj in off:  # dilation by the disc
+            src = conf[max(0, -di):conf.shape[0] - max(0, di), max(0, -dj):conf.shape[1] - max(0, dj)]
+            reach[max(0, di):conf.shape[0] - max(0, -di), max(0, dj):conf.shape[1] - max(0, -dj)] |= src
+        out[n] = reach[pad:pad + k * (ny - 1) + 1:k, pad:pad + k * (nx - 1) + 1:k]
+    return out[0] if np.ndim(margin) == 0 else out
