@@ -10,13 +10,14 @@ usage() {
 usage: ./run.sh [COMMAND] [ARGS...]
 
 commands:
-  (none), demo [--real-time] [LAUNCH ARGS]
+  (none), demo [--real-time] [--live] [LAUNCH ARGS]
                    the main demo: the simulated lecture building and the whole mobile
                    stack as separate nodes; the robot drives Room23 -> Corridor22 ->
                    Elevator2 -> Corridor1 -> Room12 past a box that is not on the map,
                    rides the elevator and builds its line map; progress while it runs,
                    a summary table at the end, a bag and a PNG in build/demo/mobile_<time>/
-                   (2x real time; --real-time runs at 1x)
+                   (2x real time; --real-time runs at 1x; --live adds the Foxglove live view
+                   on ws://localhost:8765)
   arm              the KR-160-class arm on the lecture-style Cartesian path under each of
                    the five control structures (one run each, recorded); prints the
                    deviation table, writes bags and tool_deviation.png to build/demo/arm_<time>/
@@ -45,20 +46,44 @@ esac
 if [[ "$cmd" == "setup" ]]; then shift; exec scripts/setup.sh "$@"; fi
 scripts/setup.sh
 source scripts/env.sh
+# A demo runs on a domain of its own (so two runs, or other nodes on 42, never meet) unless
+# ROS_DOMAIN_ID is set; single nodes and launch files default to 42 so that they find each other.
+user_domain="${ROS_DOMAIN_ID:-}"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+own_domain() {
+  if [[ -z "$user_domain" ]]; then export ROS_DOMAIN_ID=$((100 + RANDOM % 100)); fi
+  echo "run.sh: ROS domain $ROS_DOMAIN_ID (set ROS_DOMAIN_ID to choose it, e.g. to watch with your own tools)"
+}
 
 case "$cmd" in
   demo)
     shift || true
     extra=()
+    live=0
     for a in "$@"; do
-      if [[ "$a" == "--real-time" ]]; then extra+=(--set mobile_sim.speed_factor=1.0); else extra+=("$a"); fi
+      case "$a" in
+        --real-time) extra+=(--set mobile_sim.speed_factor=1.0) ;;
+        --live) live=1 ;;
+        *) extra+=("$a") ;;
+      esac
     done
+    own_domain
     out="build/demo/mobile_$(date +%Y%m%d-%H%M%S)"
     mkdir -p "$out"
     echo "run.sh: main demo, output in $out/"
+    launch=src/rki_sim_bridge/launch/mobile_demo.yaml
+    if [[ $live -eq 1 ]]; then   # the same set plus the live view
+      launch="$out/launch.yaml"
+      python - "$launch" <<'PY'
+import sys, yaml
+spec = yaml.safe_load(open("src/rki_sim_bridge/launch/mobile_demo.yaml"))
+spec["nodes"].append({"name": "foxglove_bridge", "executable": "foxglove_bridge_node", "parameters": {"use_sim_time": True}})
+open(sys.argv[1], "w").write(yaml.safe_dump(spec, sort_keys=False))
+PY
+      echo "run.sh: live view: open Foxglove and connect to ws://localhost:8765 (display frame: map)"
+    fi
     set +e
-    rki_launch src/rki_sim_bridge/launch/mobile_demo.yaml --set "recorder.output=$out/bag" \
+    rki_launch "$launch" --set "recorder.output=$out/bag" \
       --set "mobile_demo.summary_file=$out/summary.json" ${extra[@]+"${extra[@]}"}
     rc=$?
     set -e
@@ -69,6 +94,7 @@ case "$cmd" in
     exit $rc ;;
   arm)
     shift
+    own_domain
     out="build/demo/arm_$(date +%Y%m%d-%H%M%S)"
     mkdir -p "$out"
     echo "run.sh: arm demo, output in $out/"

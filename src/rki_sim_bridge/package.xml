@@ -18,6 +18,7 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- foxglove_bridge_node: the foxglove-sdk package from PyPI (pip; no rosdep key) -->
 
   <test_depend>python3-pytest</test_depend>
 
