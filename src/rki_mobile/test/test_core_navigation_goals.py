@@ -121,3 +121,22 @@ def test_one_node_elevator_of_the_building_description_gives_two_legs():
     assert [(leg.floor, leg.ride_to) for leg in gm.legs] == [(1, 2), (2, None)]
     assert np.allclose(gm.legs[0].waypoints[-1], (6.0, 2.0))  # 1 m beyond the cabin door at x = 5
     assert np.any(np.isclose(nav.path[:, 0], 5.0) & np.isclose(nav.path[:, 1], 2.0))
+
+
+def test_passed_waypoints_are_those_behind_the_progress():
+    """A replan after the first door drops it: only waypoints behind the path progress count as passed."""
+    import numpy as np
+
+    from rki_mobile.core.navigation import GoalManager, Navigator, NavigatorConfig
+    from rki_mobile.core.navigation.goals import Leg
+    from rki_mobile.core.topology import TopologicalMap
+
+    nav = Navigator(NavigatorConfig())
+    gm = GoalManager(TopologicalMap(), {}, nav, lambda floor: None)
+    path = np.array([[0.0, 0.0], [2.0, 0.0], [4.0, 0.0], [4.0, 3.0], [6.0, 3.0]])
+    nav.set_path(path)
+    leg = Leg(1, ("A", "B", "C"), np.array([[2.0, 0.0], [4.0, 3.0], [6.0, 3.0]]), None)
+    assert gm._passed_waypoints(leg, 1.0) == 0
+    assert gm._passed_waypoints(leg, 2.5) == 1
+    assert gm._passed_waypoints(leg, 7.5) == 2       # never the last: it is the goal
+    assert gm._passed_waypoints(leg, float("nan")) == 0

@@ -38,6 +38,7 @@ cleared, so the robot stands still.
 """
 from __future__ import annotations
 
+import dataclasses
 import enum
 import math
 from dataclasses import dataclass, field
@@ -551,7 +552,22 @@ class GoalManager:
         self._event(now, f"leg {self.leg + 1}/{len(self.legs)} on floor {leg.floor}: "
                          f"{' -> '.join(leg.nodes)}, {len(path)} vertices")
 
-    def _replan(self, now: float) -> None:
+    def _passed_waypoints(self, leg: Leg, progress: float) -> int:
+        """How many of the leg's waypoints (not the last) lie behind ``progress`` [m] on the current path."""
+        path = self.navigator.path
+        if path is None or not math.isfinite(progress) or len(leg.waypoints) < 2:
+            return 0
+        s = np.concatenate(([0.0], np.cumsum(np.hypot(*np.diff(path, axis=0).T))))
+        k, passed = 0, 0
+        for wp in leg.waypoints[:-1]:
+            d = np.hypot(*(path[k:] - wp).T)
+            j = int(np.argmin(d)) + k
+            if d[j - k] > 1e-6 or s[j] > progress:
+                break
+            passed, k = passed + 1, j
+        return passed
+
+    def _replan(self, now: float, progress: float = math.nan) -> None:
         leg = self.legs[self.leg]
         pts = self.navigator.blocking_points()
         if self._replans >= self.config.max_replans:
@@ -569,7 +585,9 @@ class GoalManager:
             self.temporary.setdefault(leg.floor, []).append(box)
         self._event(now, f"replan {self._replans} around the blocking obstacle "
                          f"({len(pts)} points) on floor {leg.floor}")
-        # drop waypoints already passed: keep those closer along the route than the end
+        passed = self._passed_waypoints(leg, progress)
+        if passed:   # the new path starts here: doors already passed are not driven through again
+            self.legs[self.leg] = dataclasses.replace(leg, waypoints=leg.waypoints[passed:])
         try:
             self._start_leg(now)
         except RkiError as exc:
@@ -605,7 +623,7 @@ class GoalManager:
                     self.state = GoalState.REACHED
                     self._event(now, f"goal {self.goal_text} reached")
             elif nav.replan_requested:
-                self._replan(now)
+                self._replan(now, nav.progress)
             return self._status(now, nav)
         nav = self.navigator.step(now)
         if self.state == GoalState.SETTLING and now - self._t_state >= self.config.settle_time:
