@@ -228,3 +228,17 @@ def test_core_coverage_imports_no_ros_and_no_simulator():
                 [node.module or ""] if isinstance(node, ast.ImportFrom) else []
             for n in names:
                 assert not n.startswith(("rclpy", "rki_sim_bridge")) and "msgs" not in n, (f.name, n)
+
+
+def test_replan_with_driven_cells_in_the_memory_covers_only_the_rest():
+    """covered= starts the memory with driven cells: the replan covers the rest and enters few driven cells."""
+    g = grid_of(4.0, 3.0)
+    done = np.zeros(g.shape, dtype=bool)
+    done[:, :4] = True                       # the western half was driven before an obstacle was found
+    plan = hg.plan(g, (1.75, 0.25), covered=done)
+    assert plan.covered.all() and len(plan.unreachable) == 0
+    cells = [tuple(c) for c in plan.cells]
+    rest = int(np.count_nonzero(~done))
+    assert len(cells) <= rest + 3, f"{len(cells)} path cells for {rest} cells left"
+    with pytest.raises(InvalidInput, match="covered"):
+        hg.plan(g, (1.75, 0.25), covered=np.zeros((2, 2), dtype=bool))

@@ -78,7 +78,7 @@ def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_unt
         x = 1.0 + 0.2 * k
         pose_pub.publish(pose_msg(x - 0.02, t - 0.01))
         pose_pub.publish(pose_msg(x + 0.02, t + 0.01))
-        spin_until([node, probe], lambda: len(node.times) >= 2 * (k + 1), 2.0)
+        spin_until([node, probe], lambda: len(node.history) >= 2 * (k + 1), 2.0)
         scan_pub.publish(corridor_scan(x, t, 0.005, rng))
         spin_until([node, probe], lambda: node.counts["scans"] >= k + 2, 2.0)
     scan_pub.publish(bad)
@@ -109,7 +109,7 @@ def test_uncertain_pose_is_not_integrated(rclpy_context, spin_until):
     assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
                       and scan_pub.get_subscription_count() > 0, 5.0)
     pose_pub.publish(pose_msg(2.0, 1.0, sigma=0.5))
-    assert spin_until([node, probe], lambda: len(node.times) == 1, 2.0)
+    assert spin_until([node, probe], lambda: len(node.history) == 1, 2.0)
     scan_pub.publish(corridor_scan(2.0, 1.02, 0.005, np.random.default_rng(1)))
     assert spin_until([node, probe], lambda: node.counts["uncertain"] == 1, 2.0)
     assert node.counts["integrated"] == 0 and not node.maps

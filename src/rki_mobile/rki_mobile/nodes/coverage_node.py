@@ -10,10 +10,18 @@ non-critical cells) or with the boustrophedon sweep, and publishes the path on
 covered and ``coverage_progress`` (rki_msgs/CoverageProgress) reports them.
 The core is ``rki_mobile.core.coverage``.
 
-Only the known-map mode runs in this node: the unknown mode, in which the
-rules run on the robot's scans cell by cell, is in the core and its benchmark
-(``./run.sh bench coverage``); a request with ``known_map`` false is refused
-saying so.
+Obstacles that are not on the map (known mode) or not known at all (unknown
+mode, ``known_map`` false: the grid knows only the room's walls) are
+discovered while driving: every ``scan`` is judged from the robot's cell
+(``scan_reading`` of the core: a neighbour square with at least two beam
+ends is seen blocked, one that beams cross is seen free; beams ending within
+5 cm of the known map are left out, the map explains them), the readings are
+counted per cell, and a cell on the rest of the path that the readings call
+blocked makes the node replan from the robot's cell with the rules of
+Henrich & Graf, the cells driven so far being critical (the lecture's
+memory). The unknown mode of the core's planner, which stops at every cell
+to take its scan, runs in ``./run.sh bench coverage``; this node does not
+stop, it judges the scans as they come.
 """
 from __future__ import annotations
 
@@ -23,24 +31,30 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
-from rki_msgs.msg import CoverageProgress, MapPolygon, PolygonMap as PolygonMapMsg
+from rclpy.qos import qos_profile_sensor_data
+from rki_msgs.msg import AvoidanceState, CoverageProgress, MapPolygon, PolygonMap as PolygonMapMsg
 from rki_msgs.srv import PlanCoverage
+from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32
 
 from rki_mobile.conversions import pose_xy_yaw, yaw_of
 from rki_mobile.core.coverage import boustrophedon, henrich_graf
-from rki_mobile.core.coverage.grid import (BLOCKED, CoverageGrid, EmptyRegion, RegionTooSmall, StartCellBlocked,
-                                           build_grid, reachable)
+from rki_mobile.core.coverage.grid import (BLOCKED, FREE, CoverageGrid, EmptyRegion, RegionTooSmall,
+                                           StartCellBlocked, build_grid, reachable)
+from rki_mobile.core.coverage.henrich_graf import scan_reading
+from rki_mobile.core.coverage.waypoints import plan_waypoints
 from rki_mobile.core.coverage.metrics import evaluate
 from rki_mobile.core.errors import InvalidInput, RkiError
 from rki_mobile.core.planning import PolygonMap
 from rki_mobile.nodes.fusion_node import LATCHED
 from rki_mobile.nodes.navigator_node import regions_from_polygon_msg
 from rki_mobile.nodes.topology_node import GRAPH_QOS
+from rki_mobile.pose_history import PoseHistory
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
 
 METHODS = ("henrich_graf", "boustrophedon")
+EXPLAINED = 0.05  # [m] a beam ending this close to the known map's walls or obstacles is explained by it
 PARAMS = [
     Param("robot_radius", 0.25, "Robot footprint radius r [m]; cells must hold the disc (2 r <= cell size).",
           0.01, 5.0, read_only=True),
@@ -52,8 +66,13 @@ PARAMS = [
           read_only=False),
     Param("drive", True, "Also publish the planned path on 'plan' so that navigator_node drives it.",
           read_only=True),
-    Param("reach_tolerance", 0.3, "Distance to the path's last point at which the run counts as done [m].",
+    Param("reach_tolerance", 0.3, "Distance at which a waypoint counts as passed [m] (the last one: at most "
+          "0.1 m); the run is done when the last is reached or every reachable cell was driven.",
           0.01, 5.0, read_only=True),
+    Param("waypoint_margin", 0.12, "Driven waypoints keep at least r + this from the map's walls and obstacles "
+          "[m] (the navigator's collision zone is 0.05 m).", 0.0, 1.0, read_only=True),
+    Param("laser_mount", [0.0, 0.0, 0.0], "Laser position and yaw in base_link [m, m, rad].", read_only=True),
+    Param("max_replans", 30, "Replans after discovered obstacles per run [1].", 0, 1000, read_only=True),
     Param("progress_rate", 2.0, "Rate of coverage_progress while a run is active [Hz].", 0.1, 100.0,
           read_only=True),
     Param("frame_id", "map", "Frame of the world map and the paths.", read_only=True),
@@ -157,6 +176,8 @@ class CoverageNode(Node):
         self.regions: list[tuple[str, int, np.ndarray]] = []
         self.floor = None
         self.pose = None                 # (x, y, yaw) of the newest pose
+        self.history = PoseHistory(200, 0.1)
+        self.t_blocked_replan = -math.inf
         self.run = None                  # the active run: dict with plan, grid, covered, ...
         self.path_pub = self.create_publisher(Path, "coverage_path", GRAPH_QOS)
         self.plan_pub = self.create_publisher(Path, "plan", GRAPH_QOS) if p["drive"] else None
@@ -164,6 +185,8 @@ class CoverageNode(Node):
         self.create_subscription(PolygonMapMsg, "world_map", self._on_world_map, GRAPH_QOS)
         self.create_subscription(Int32, "floor", self._on_floor, LATCHED)
         self.create_subscription(PoseWithCovarianceStamped, "pose", self._on_pose, 10)
+        self.create_subscription(LaserScan, "scan", self._on_scan, qos_profile_sensor_data)
+        self.create_subscription(AvoidanceState, "avoidance_state", self._on_avoidance, 10)
         self.create_service(PlanCoverage, "plan_coverage", self._on_plan_coverage)
         self.create_timer(1.0 / p["progress_rate"], self._publish_progress)
 
@@ -196,20 +219,21 @@ class CoverageNode(Node):
             self.get_logger().warning(f"pose refused: not finite ({x}, {y}, {yaw})", throttle_duration_sec=2.0)
             return
         self.pose = (x, y, yaw)
+        self.history.add(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, x, y, yaw)
         run = self.run
         if run is None or run["state"] != CoverageProgress.STATE_RUNNING:
             return
         grid: CoverageGrid = run["grid"]
-        cell = grid.cell_of((x, y))
-        if cell is not None and run["target"][cell]:
-            run["covered"][cell] = True
+        near = np.hypot(run["centres"][..., 0] - x, run["centres"][..., 1] - y) <= grid.robot_radius
+        run["covered"] |= near & run["target"]   # the footprint is over the cell's centre
         if run["last"] is not None:
             run["driven"] += math.hypot(x - run["last"][0], y - run["last"][1])
         run["last"] = (x, y)
-        end = run["plan"].points[-1]
-        if np.all(run["covered"][run["target"]]) or (
-                math.hypot(x - end[0], y - end[1]) < self.params["reach_tolerance"]
-                and np.count_nonzero(run["covered"]) >= 0.5 * np.count_nonzero(run["target"])):
+        wps, k, tol = run["waypoints"], run["next"], self.params["reach_tolerance"]
+        for j in range(k, min(k + 6, len(wps))):   # in order; a corner cut short may be skipped
+            if math.hypot(x - wps[j][0], y - wps[j][1]) < (tol if j + 1 < len(wps) else min(tol, 0.1)):
+                run["next"] = k = j + 1
+        if np.all(run["covered"][run["target"]]) or k >= len(wps):
             run["state"] = CoverageProgress.STATE_DONE
             n, c = int(np.count_nonzero(run["target"])), int(np.count_nonzero(run["covered"] & run["target"]))
             self.get_logger().info(f"coverage of {run['region']} done: {c}/{n} cells driven ({c / n:.1%}), "
@@ -233,9 +257,6 @@ class CoverageNode(Node):
         method = req.method or p["default_method"]
         if method not in METHODS:
             return refuse(res.ERROR_INVALID_INPUT, f"unknown method '{method}'; valid: {', '.join(METHODS)}")
-        if not req.known_map:
-            return refuse(res.ERROR_INVALID_INPUT, "known_map false (exploring an unknown map) runs only in the "
-                          "core and its benchmark so far; this node plans on the known world map")
         if not self.regions:
             return refuse(res.ERROR_INVALID_INPUT, "no world map yet (world_map)")
         found = self._region(req.region)
@@ -260,8 +281,8 @@ class CoverageNode(Node):
                               f"'{req.region}' on floor {floor}; drive there first")
             start, strict = self.pose[:2], False
         try:
-            grid = build_grid(room_map(walls, obstacles, poly), poly, cell_size, p["robot_radius"],
-                              margin=p["margin"])
+            pmap = room_map(walls, obstacles if req.known_map else [], poly)
+            grid = build_grid(pmap, poly, cell_size, p["robot_radius"], margin=p["margin"])
         except RegionTooSmall as exc:
             return refuse(res.ERROR_REGION_TOO_SMALL, str(exc))
         except EmptyRegion as exc:
@@ -279,14 +300,13 @@ class CoverageNode(Node):
         target = reachable(grid, grid.start_cell(start))
         m = evaluate(plan, target)
         unreachable = grid.n_free - int(np.count_nonzero(target))
-        stamp = self.get_clock().now().to_msg()
-        msg = path_msg(plan.points, p["frame_id"], stamp)
-        self.run = {"region": req.region, "plan": plan, "grid": grid, "target": target, "metrics": m,
-                    "covered": np.zeros(grid.shape, dtype=bool), "state": CoverageProgress.STATE_RUNNING,
-                    "unreachable": unreachable, "driven": 0.0, "last": None}
-        self.path_pub.publish(msg)
-        if self.plan_pub is not None:
-            self.plan_pub.publish(msg)
+        self.run = {"region": req.region, "method": method, "plan": plan, "grid": grid, "pmap": pmap,
+                    "target": target, "metrics": m, "covered": np.zeros(grid.shape, dtype=bool),
+                    "state": CoverageProgress.STATE_RUNNING, "unreachable": unreachable, "driven": 0.0,
+                    "last": None, "n_b": np.zeros(grid.shape, dtype=np.int64),
+                    "n_f": np.zeros(grid.shape, dtype=np.int64), "replans": 0, "discovered": 0,
+                    "known": bool(req.known_map), "centres": grid.centres()}
+        msg = self._send_path(plan)
         res.error_code = res.ERROR_NONE
         res.path = msg
         res.progress = self._progress()
@@ -296,10 +316,116 @@ class CoverageNode(Node):
         note = f"; {unreachable} FREE cells are unreachable from the start" if unreachable else ""
         res.error_message = note.lstrip("; ")
         self.get_logger().info(
-            f"coverage of {req.region} ({method}, {grid.shape[1]} x {grid.shape[0]} cells of {cell_size} m): "
+            f"coverage of {req.region} ({method}, {'known' if req.known_map else 'unknown'} map, "
+            f"{grid.shape[1]} x {grid.shape[0]} cells of {cell_size} m): "
             f"{m.path_cells} path cells for {m.reachable_cells} reachable, coverage {m.coverage:.3f}, "
             f"{m.turns} turns, {m.escapes} escapes{note}" + (", driving" if self.plan_pub else ""))
         return res
+
+    def _send_path(self, plan) -> Path:
+        """Publish the plan's driving waypoints (corner fills, pushed off the map's boundaries)."""
+        run = self.run
+        pts = plan_waypoints(plan, run["pmap"], margin=self.params["waypoint_margin"])
+        run["waypoints"], run["next"] = pts, 1
+        msg = path_msg(pts, self.params["frame_id"], self.get_clock().now().to_msg())
+        self.path_pub.publish(msg)
+        if self.plan_pub is not None:
+            self.plan_pub.publish(msg)
+        return msg
+
+    def _on_scan(self, msg: LaserScan) -> None:
+        run = self.run
+        if run is None or run["state"] != CoverageProgress.STATE_RUNNING or self.pose is None:
+            return
+        grid: CoverageGrid = run["grid"]
+        at = self.history.at(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+        if at is None:   # no pose near the scan's stamp: placing it would invent obstacles
+            return
+        x, y, yaw, _ = at
+        cell = grid.cell_of((x, y))
+        if cell is None or grid.state[cell] != FREE:
+            return
+        mx, my, myaw = self.params["laser_mount"]
+        c, s_ = math.cos(yaw), math.sin(yaw)
+        origin = (x + c * mx - s_ * my, y + s_ * mx + c * my)
+        ranges = np.asarray(msg.ranges, dtype=float)
+        angles = yaw + myaw + msg.angle_min + msg.angle_increment * np.arange(len(ranges))
+        with np.errstate(invalid="ignore"):
+            ranges = np.where((ranges >= msg.range_min) & (ranges <= msg.range_max), ranges, np.inf)
+        # hits the room's map explains are no news (and a pose a little off would turn them into
+        # false obstacles next to the walls): only unexplained hits can block a cell
+        fin = np.isfinite(ranges)
+        ends = np.column_stack((origin[0] + ranges[fin] * np.cos(angles[fin]),
+                                origin[1] + ranges[fin] * np.sin(angles[fin])))
+        explained = np.zeros(len(ranges), dtype=bool)
+        explained[np.flatnonzero(fin)] = run["pmap"].clearance(ends) < EXPLAINED
+        ranges[explained] = np.nan
+        try:
+            reading = scan_reading(grid, cell, origin, angles, ranges)
+        except RkiError as exc:
+            self.get_logger().warning(f"scan refused: {exc}", throttle_duration_sec=2.0)
+            return
+        for q in reading.blocked:
+            run["n_b"][q] += 1
+        for q in reading.free:
+            run["n_f"][q] += 1
+        new = [q for q in reading.blocked if grid.state[q] == FREE and not run["covered"][q] and q != cell
+               and run["n_b"][q] >= 2 and run["n_b"][q] > run["n_f"][q]]
+        if new:
+            self._replan(new, cell)
+
+    def _on_avoidance(self, msg: AvoidanceState) -> None:
+        """The navigator announces a blocked way: the cell where the obstacle is becomes blocked, replan."""
+        run = self.run
+        if run is None or run["state"] != CoverageProgress.STATE_RUNNING or not msg.blocked or self.pose is None:
+            return
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if t - self.t_blocked_replan < 5.0 or not (math.isfinite(msg.distance) and math.isfinite(msg.bearing)):
+            return
+        grid: CoverageGrid = run["grid"]
+        x, y, yaw = self.pose
+        here = grid.cell_of((x, y))
+        reach = grid.robot_radius + max(0.0, msg.distance) + 0.1
+        q = grid.cell_of((x + reach * math.cos(yaw + msg.bearing), y + reach * math.sin(yaw + msg.bearing)))
+        if here is None or q is None or q == here or grid.state[q] != FREE or grid.state[here] != FREE:
+            return
+        self.t_blocked_replan = t
+        self.get_logger().warning(f"coverage of {run['region']}: the navigator reports the way blocked "
+                                  f"{msg.distance:.2f} m ahead; cell {tuple(int(v) for v in q)} taken as blocked")
+        self._replan([q], here)
+
+    def _replan(self, cells: list, here) -> None:
+        """Mark discovered cells blocked and plan the rest from the robot's cell, driven cells critical."""
+        run = self.run
+        grid: CoverageGrid = run["grid"]
+        state = np.array(grid.state)
+        for q in cells:
+            state[q] = BLOCKED
+        state.setflags(write=False)
+        grid2 = CoverageGrid(grid.origin, grid.cell_size, grid.robot_radius, state, grid.region, grid.margin)
+        run["grid"] = grid2
+        run["discovered"] += len(cells)
+        run["target"] &= state == FREE
+        if run["replans"] >= self.params["max_replans"]:
+            self.get_logger().error(f"coverage of {run['region']}: {len(cells)} more cells found blocked after "
+                                    f"{run['replans']} replans; stopping")
+            run["state"] = CoverageProgress.STATE_FAILED
+            if self.plan_pub is not None:
+                self.plan_pub.publish(path_msg(np.array([self.pose[:2]]), self.params["frame_id"],
+                                               self.get_clock().now().to_msg()))
+            return
+        run["replans"] += 1
+        start = tuple(grid2.centre(here))
+        plan = henrich_graf.plan(grid2, start, covered=run["covered"])
+        target = reachable(grid2, here) | (run["covered"] & (state == FREE))
+        run["unreachable"] = grid2.n_free - int(np.count_nonzero(target))
+        run["plan"], run["target"] = plan, target
+        run["metrics"] = evaluate(plan, target)
+        self._send_path(plan)
+        self.get_logger().info(f"coverage of {run['region']}: obstacle found in cells "
+                               f"{[tuple(int(v) for v in q) for q in cells]}; replan {run['replans']}: "
+                               f"{len(plan.cells)} path cells, {int(np.count_nonzero(target & ~run['covered']))} "
+                               f"cells to go")
 
     def _start_point(self, grid: CoverageGrid, start, strict: bool) -> tuple[float, float]:
         """The start itself, or (not strict: the robot's own pose) the nearest FREE cell's centre."""
@@ -338,7 +464,7 @@ class CoverageNode(Node):
         msg.state = run["state"]
         msg.cells_reachable = int(m.reachable_cells)
         msg.cells_covered = int(np.count_nonzero(run["covered"] & run["target"]))
-        msg.cells_blocked = int(np.count_nonzero(run["grid"].state == BLOCKED))
+        msg.cells_blocked = int(np.count_nonzero(run["grid"].state == BLOCKED))   # mapped and discovered
         msg.cells_unreachable = int(run["unreachable"])
         msg.fraction = msg.cells_covered / max(1, msg.cells_reachable)
         msg.escapes = int(m.escapes)

@@ -16,7 +16,6 @@ least ``min_observations`` times. The core is ``rki_mobile.core.lines``.
 """
 from __future__ import annotations
 
-import bisect
 import math
 
 import numpy as np
@@ -34,6 +33,7 @@ from rki_mobile.core.geometry2d import Pose2D
 from rki_mobile.core.lines import (LineMap, LineSegment, MatchConfig, SplitMergeConfig, TrackingConfig,
                                    extract_lines_split_merge, extract_lines_tracking, scan_to_points)
 from rki_mobile.nodes.fusion_node import LATCHED
+from rki_mobile.pose_history import PoseHistory
 from rki_mobile.nodes.topology_node import GRAPH_QOS
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
@@ -98,8 +98,7 @@ class LineMapNode(Node):
         self.maps: dict[int, LineMap] = {}
         self.scans: dict[int, int] = {}
         self.floor = 0
-        self.times: list[float] = []
-        self.poses: list[tuple[float, float, float, float]] = []   # (x, y, yaw, sigma_xy)
+        self.history = PoseHistory(HISTORY, p["max_pose_gap"])   # (x, y, yaw, sigma_xy) by stamp
         self.counts = {"scans": 0, "integrated": 0, "no_pose": 0, "uncertain": 0, "bad_scan": 0, "lines": 0}
         self.n_scan = 0
         self.last_stamp = None
@@ -117,8 +116,7 @@ class LineMapNode(Node):
         if int(msg.data) != self.floor:
             self.get_logger().info(f"floor {msg.data}: continuing with its line map")
         self.floor = int(msg.data)
-        self.times.clear()
-        self.poses.clear()   # the pose history of the last floor must not place this floor's scans
+        self.history.clear()   # the pose history of the last floor must not place this floor's scans
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
         t = stamp_s(msg)
@@ -130,41 +128,12 @@ class LineMapNode(Node):
             self.get_logger().warning(f"pose refused: not finite ({x}, {y}, {yaw}, sigma {sigma})",
                                       throttle_duration_sec=2.0)
             return
-        if self.times and t <= self.times[-1]:
-            if t < self.times[-1] - 1.0:      # a restart: start a new history
-                self.times.clear()
-                self.poses.clear()
-            else:
-                return
-        self.times.append(t)
-        self.poses.append((x, y, yaw, sigma))
-        if len(self.times) > HISTORY:
-            del self.times[:len(self.times) - HISTORY]
-            del self.poses[:len(self.poses) - HISTORY]
+        self.history.add(t, x, y, yaw, sigma)
 
     def pose_at(self, t: float) -> tuple[Pose2D, float] | None:
         """Robot pose and position std at time t, interpolated; None if no pose is near enough."""
-        if not self.times:
-            return None
-        gap = self.params["max_pose_gap"]
-        k = bisect.bisect_left(self.times, t)
-        if k == 0:
-            if self.times[0] - t > gap:
-                return None
-            x, y, yaw, s = self.poses[0]
-        elif k == len(self.times):
-            if t - self.times[-1] > gap:
-                return None
-            x, y, yaw, s = self.poses[-1]
-        else:
-            t0, t1 = self.times[k - 1], self.times[k]
-            if t1 - t0 > 2 * gap:
-                return None
-            w = (t - t0) / (t1 - t0) if t1 > t0 else 0.0
-            a, b = self.poses[k - 1], self.poses[k]
-            dyaw = (b[2] - a[2] + math.pi) % (2 * math.pi) - math.pi
-            x, y, yaw, s = (a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * dyaw, max(a[3], b[3]))
-        return Pose2D(x, y, yaw), s
+        at = self.history.at(t)
+        return None if at is None else (Pose2D(at[0], at[1], at[2]), at[3])
 
     def _on_scan(self, msg: LaserScan) -> None:
         self.counts["scans"] += 1

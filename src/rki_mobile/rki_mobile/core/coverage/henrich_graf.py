@@ -452,7 +452,7 @@ def scan_sensor(grid: CoverageGrid, take_scan: Callable[[float, float, int], tup
 
 def plan(grid: CoverageGrid, start: Sequence[float], sensor: SensorModel | None = None, heading: int = 2,
          zeta: float = 1.0, eta: float = 0.05, d0: float = 1.0, max_steps: int | None = None,
-         verify: bool = True, confirm: int = 2) -> CoveragePlan:
+         verify: bool = True, confirm: int = 2, covered: np.ndarray | None = None) -> CoveragePlan:
     """Cover the grid with the rules of Henrich & Graf (lecture 2.4).
 
     Unknown mode (``sensor`` given): the memory holds, per cell, the number of
@@ -483,6 +483,8 @@ def plan(grid: CoverageGrid, start: Sequence[float], sensor: SensorModel | None 
         max_steps: Safety cap on moves [1] (default 20 times the number of cells).
         verify: Run the final check of doubtful blocked cells (unknown mode with readings).
         confirm: Net blocked readings that make a blocked mark certain for the final check [1], >= 1.
+        covered: Cells already driven before this plan, shape (ny, nx) bool (a replan of a run
+            that discovered an obstacle): they start in the memory as critical, as driven cells do.
 
     Returns:
         The plan; unreached free cells are listed in ``unreachable``.
@@ -510,6 +512,11 @@ def plan(grid: CoverageGrid, start: Sequence[float], sensor: SensorModel | None 
     viewed: dict[Cell, set[Cell]] = {}
     veto = np.zeros((ny, nx), dtype=bool)
     visited = np.zeros((ny, nx), dtype=bool)
+    if covered is not None:
+        pre = np.asarray(covered, dtype=bool)
+        if pre.shape != (ny, nx):
+            raise InvalidInput(f"covered has shape {pre.shape}, the grid {(ny, nx)}")
+        visited |= pre & (grid.state == FREE)
     visited[cur] = True
     cells: list[Cell] = [cur]
     moves: list[str] = []
