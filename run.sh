@@ -21,6 +21,11 @@ commands:
   arm              the KR-160-class arm on the lecture-style Cartesian path under each of
                    the five control structures (one run each, recorded); prints the
                    deviation table, writes bags and tool_deviation.png to build/demo/arm_<time>/
+  coverage [--region NAME] [--method boustrophedon] [--real-time]
+                   Henrich & Graf coverage of the furnished office of the coverage world,
+                   driven by the navigator; the unmapped chair is found in the scans and
+                   the rest replanned; prints cells driven and the swept share of the free
+                   area; bag and PNG in build/demo/coverage_<time>/ (2x real time)
   replay [BAG]     plays a golden bag (mobile_tour, arm; default both) or a bag directory recorded
                    like one into the nodes and the cores and compares their outputs with the
                    recorded ones, as the replay tests do
@@ -107,6 +112,31 @@ PY
     done
     python -m rki_sim_bridge.arm_report "$out" || rc=1
     echo "run.sh: bags $out/<structure>/, figures $out/<structure>.json and $out/tool_deviation.png"
+    exit $rc ;;
+  coverage)
+    shift
+    extra=()
+    while [[ $# -gt 0 ]]; do
+      case "$1" in
+        --region) extra+=(--set "coverage_demo.region=$2"); shift 2 ;;
+        --method) extra+=(--set "coverage_demo.method=$2"); shift 2 ;;
+        --real-time) extra+=(--set mobile_sim.speed_factor=1.0); shift ;;
+        *) extra+=("$1"); shift ;;
+      esac
+    done
+    own_domain
+    out="build/demo/coverage_$(date +%Y%m%d-%H%M%S)"
+    mkdir -p "$out"
+    echo "run.sh: coverage demo, output in $out/"
+    set +e
+    rki_launch src/rki_sim_bridge/launch/coverage_demo.yaml --set "recorder.output=$out/bag" \
+      --set "coverage_demo.summary_file=$out/summary.json" ${extra[@]+"${extra[@]}"}
+    rc=$?
+    set -e
+    if [[ -f "$out/bag/metadata.yaml" ]]; then
+      rki_bag_plot "$out/bag" --out "$out" 2>/dev/null | sed 's/^/run.sh: /' || echo "run.sh: plotting the bag failed" >&2
+    fi
+    echo "run.sh: bag $out/bag, summary $out/summary.json, picture $out/mobile_summary.png"
     exit $rc ;;
   replay)
     shift

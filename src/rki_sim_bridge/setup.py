@@ -34,6 +34,7 @@ setup(
             'tour_driver_node = rki_sim_bridge.nodes.tour_driver_node:main',
             'mobile_demo_node = rki_sim_bridge.nodes.mobile_demo_node:main',
             'arm_demo_node = rki_sim_bridge.nodes.arm_demo_node:main',
+            'coverage_demo_node = rki_sim_bridge.nodes.coverage_demo_node:main',
             'foxglove_bridge_node = rki_sim_bridge.nodes.foxglove_bridge_node:main',
             'cell_sim_node = rki_sim_bridge.nodes.cell_sim_node:main',
         ],

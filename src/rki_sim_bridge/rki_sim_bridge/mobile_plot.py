@@ -6,7 +6,7 @@ change is read from ``/floor`` in receive order). Colours:
 * walls dark grey, mapped obstacles light grey, obstacles that are not on the
   map (``KIND_UNMAPPED_OBSTACLE`` of ``/world_map``) red;
 * the line map (the last ``/line_map`` of each floor) blue;
-* the planned paths (``/goal_path``, else ``/plan``) green;
+* the planned paths (``/goal_path``, else ``/coverage_path``, else ``/plan``) green;
 * the ground-truth trajectory (``/ground_truth``) black, the fused pose
   (``/pose``) light blue;
 * orange dots where the navigator's blend weight λ was above 0
@@ -20,7 +20,8 @@ from rki_sim_bridge.bags import Bag
 from rki_sim_bridge.png import Canvas, hstack
 
 KIND_WALL, KIND_OBSTACLE, KIND_REGION, KIND_UNMAPPED = 0, 1, 2, 3
-TOPICS = ("/world_map", "/floor", "/line_map", "/goal_path", "/plan", "/ground_truth", "/pose", "/avoidance_state")
+TOPICS = ("/world_map", "/floor", "/line_map", "/goal_path", "/coverage_path", "/plan", "/ground_truth", "/pose",
+          "/avoidance_state")
 COLOR = {"wall": (90, 90, 90), "obstacle": (200, 200, 200), "unmapped": (220, 40, 40), "lines": (30, 80, 230),
          "path": (0, 160, 60), "truth": (0, 0, 0), "pose": (120, 190, 255), "avoid": (255, 150, 0),
          "region": (238, 238, 238)}
@@ -37,7 +38,7 @@ def read_run(bag: Bag) -> dict:
     truth: dict[int, list[tuple[float, float]]] = {}
     pose: dict[int, list[tuple[float, float]]] = {}
     avoid: dict[int, list[tuple[float, float]]] = {}
-    plan_topic = "/goal_path" if "/goal_path" in present else "/plan"
+    plan_topic = next((t for t in ("/goal_path", "/coverage_path", "/plan") if t in present), "/plan")
     last_truth = None
     for raw in bag.messages(present):
         m = bag.decode(raw)

@@ -26,6 +26,7 @@ stop, it judges the scans as they come.
 from __future__ import annotations
 
 import math
+import time
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
@@ -55,6 +56,7 @@ from rki_mobile.spin import run_node
 
 METHODS = ("henrich_graf", "boustrophedon")
 EXPLAINED = 0.05  # [m] a beam ending this close to the known map's walls or obstacles is explained by it
+FOUND_RES = 0.05  # [m] raster of the obstacle points found in the scans
 PARAMS = [
     Param("robot_radius", 0.25, "Robot footprint radius r [m]; cells must hold the disc (2 r <= cell size).",
           0.01, 5.0, read_only=True),
@@ -66,10 +68,17 @@ PARAMS = [
           read_only=False),
     Param("drive", True, "Also publish the planned path on 'plan' so that navigator_node drives it.",
           read_only=True),
+    Param("direct_drive", False, "Drive the path itself on cmd_vel (turn on the spot, then straight, as the "
+          "lecture's grid robot), stopping for obstacles the map does not explain; for coverage close along walls, "
+          "where the navigator's zones would stop the robot. Use with drive false.", read_only=True),
+    Param("v_max", 0.4, "direct_drive: cruise speed [m/s].", 0.01, 2.0, read_only=True),
+    Param("omega_max", 1.2, "direct_drive: largest turn rate [rad/s].", 0.01, 10.0, read_only=True),
+    Param("stop_distance", 0.08, "direct_drive: an unexplained obstacle nearer than this to the footprint ahead "
+          "stops the robot and blocks the cell in front [m].", 0.01, 1.0, read_only=True),
     Param("reach_tolerance", 0.3, "Distance at which a waypoint counts as passed [m] (the last one: at most "
           "0.1 m); the run is done when the last is reached or every reachable cell was driven.",
           0.01, 5.0, read_only=True),
-    Param("waypoint_margin", 0.12, "Driven waypoints keep at least r + this from the map's walls and obstacles "
+    Param("waypoint_margin", 0.15, "Driven waypoints keep at least r + this from the map's walls and obstacles "
           "[m] (the navigator's collision zone is 0.05 m).", 0.0, 1.0, read_only=True),
     Param("laser_mount", [0.0, 0.0, 0.0], "Laser position and yaw in base_link [m, m, rad].", read_only=True),
     Param("max_replans", 30, "Replans after discovered obstacles per run [1].", 0, 1000, read_only=True),
@@ -178,9 +187,21 @@ class CoverageNode(Node):
         self.pose = None                 # (x, y, yaw) of the newest pose
         self.history = PoseHistory(200, 0.1)
         self.t_blocked_replan = -math.inf
+        self.last_obstacle = None        # (stamp, distance, bearing) of the navigator's last obstacle
         self.run = None                  # the active run: dict with plan, grid, covered, ...
         self.path_pub = self.create_publisher(Path, "coverage_path", GRAPH_QOS)
         self.plan_pub = self.create_publisher(Path, "plan", GRAPH_QOS) if p["drive"] else None
+        if p["drive"] and p["direct_drive"]:
+            raise ValueError("drive and direct_drive are both true: the navigator and this node would both "
+                             "command the robot; set one")
+        self.cmd_pub = None
+        if p["direct_drive"]:
+            from geometry_msgs.msg import Twist
+            self._twist = Twist
+            self.cmd_pub = self.create_publisher(Twist, "cmd_vel", 1)
+            self.create_timer(0.05, self._drive)
+        self.t_pose = None
+        self.ahead_blocked = None    # (stamp, distance) of the nearest unexplained hit ahead
         self.progress_pub = self.create_publisher(CoverageProgress, "coverage_progress", 10)
         self.create_subscription(PolygonMapMsg, "world_map", self._on_world_map, GRAPH_QOS)
         self.create_subscription(Int32, "floor", self._on_floor, LATCHED)
@@ -219,6 +240,7 @@ class CoverageNode(Node):
             self.get_logger().warning(f"pose refused: not finite ({x}, {y}, {yaw})", throttle_duration_sec=2.0)
             return
         self.pose = (x, y, yaw)
+        self.t_pose = time.monotonic()
         self.history.add(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, x, y, yaw)
         run = self.run
         if run is None or run["state"] != CoverageProgress.STATE_RUNNING:
@@ -233,7 +255,7 @@ class CoverageNode(Node):
         for j in range(k, min(k + 6, len(wps))):   # in order; a corner cut short may be skipped
             if math.hypot(x - wps[j][0], y - wps[j][1]) < (tol if j + 1 < len(wps) else min(tol, 0.1)):
                 run["next"] = k = j + 1
-        if np.all(run["covered"][run["target"]]) or k >= len(wps):
+        if np.all(run["covered"][run["target"]]) or k >= len(wps) or run["drive_index"] >= len(wps):
             run["state"] = CoverageProgress.STATE_DONE
             n, c = int(np.count_nonzero(run["target"])), int(np.count_nonzero(run["covered"] & run["target"]))
             self.get_logger().info(f"coverage of {run['region']} done: {c}/{n} cells driven ({c / n:.1%}), "
@@ -305,7 +327,7 @@ class CoverageNode(Node):
                     "state": CoverageProgress.STATE_RUNNING, "unreachable": unreachable, "driven": 0.0,
                     "last": None, "n_b": np.zeros(grid.shape, dtype=np.int64),
                     "n_f": np.zeros(grid.shape, dtype=np.int64), "replans": 0, "discovered": 0,
-                    "known": bool(req.known_map), "centres": grid.centres()}
+                    "known": bool(req.known_map), "centres": grid.centres(), "found_points": set()}
         msg = self._send_path(plan)
         res.error_code = res.ERROR_NONE
         res.path = msg
@@ -326,12 +348,72 @@ class CoverageNode(Node):
         """Publish the plan's driving waypoints (corner fills, pushed off the map's boundaries)."""
         run = self.run
         pts = plan_waypoints(plan, run["pmap"], margin=self.params["waypoint_margin"])
-        run["waypoints"], run["next"] = pts, 1
+        pts = self._keep_off_discovered(pts, run["grid"].robot_radius + self.params["waypoint_margin"])
+        run["waypoints"], run["next"], run["drive_index"] = pts, 1, 1
         msg = path_msg(pts, self.params["frame_id"], self.get_clock().now().to_msg())
         self.path_pub.publish(msg)
         if self.plan_pub is not None:
             self.plan_pub.publish(msg)
         return msg
+
+    def _drive(self) -> None:
+        """direct_drive: follow the waypoints (turn on the spot, then straight) on the pose; stop when unsure."""
+        run, p = self.run, self.params
+        cmd = self._twist()
+        if run is None or run["state"] != CoverageProgress.STATE_RUNNING or self.pose is None:
+            self.cmd_pub.publish(cmd)
+            return
+        if self.t_pose is None or time.monotonic() - self.t_pose > 0.5:
+            self.get_logger().warning("direct drive: no fresh pose; stopped", throttle_duration_sec=2.0)
+            self.cmd_pub.publish(cmd)
+            return
+        x, y, yaw = self.pose
+        wps = run["waypoints"]
+        k = min(run["drive_index"], len(wps) - 1)
+        gx, gy = wps[k]
+        dist = math.hypot(gx - x, gy - y)
+        if dist < 0.04:
+            run["drive_index"] += 1
+            self.cmd_pub.publish(cmd)
+            return
+        err = (math.atan2(gy - y, gx - x) - yaw + math.pi) % (2 * math.pi) - math.pi
+        gap = self.ahead_blocked if self.ahead_blocked is not None else math.inf
+        if abs(err) > 0.15:
+            cmd.angular.z = max(-p["omega_max"], min(p["omega_max"], 3.0 * err))
+        elif gap < p["stop_distance"]:
+            grid = run["grid"]
+            here = grid.cell_of((x, y))
+            q = grid.cell_of((x + (grid.robot_radius + gap + 0.1) * math.cos(yaw),
+                              y + (grid.robot_radius + gap + 0.1) * math.sin(yaw)))
+            self.cmd_pub.publish(cmd)
+            if here is not None and q is not None and q != here and grid.state[q] == FREE \
+                    and grid.state[here] == FREE:
+                self.get_logger().warning(f"direct drive: obstacle {gap:.2f} m ahead, not on the map; cell "
+                                          f"{tuple(int(v) for v in q)} taken as blocked")
+                self._replan([q], here)
+            return
+        else:
+            cmd.linear.x = min(p["v_max"], 1.2 * dist + 0.05, max(0.05, gap))
+            cmd.angular.z = max(-p["omega_max"], min(p["omega_max"], 4.0 * err))
+        self.cmd_pub.publish(cmd)
+
+    def _keep_off_discovered(self, pts: np.ndarray, need: float) -> np.ndarray:
+        """Push waypoints to ``need`` [m] from the obstacle points found in the scans (not in the map)."""
+        found = self.run["found_points"]
+        if not found or not len(pts):
+            return pts
+        obs = np.array(sorted(found), dtype=float) * FOUND_RES
+        pts = pts.copy()
+        for _ in range(4):
+            d = np.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1])
+            k = np.argmin(d, axis=1)
+            dmin = d[np.arange(len(pts)), k]
+            low = dmin < need
+            if not np.any(low):
+                break
+            away = (pts[low] - obs[k[low]]) / np.maximum(dmin[low], 1e-9)[:, None]
+            pts[low] = obs[k[low]] + away * need
+        return pts
 
     def _on_scan(self, msg: LaserScan) -> None:
         run = self.run
@@ -360,6 +442,14 @@ class CoverageNode(Node):
         explained = np.zeros(len(ranges), dtype=bool)
         explained[np.flatnonzero(fin)] = run["pmap"].clearance(ends) < EXPLAINED
         ranges[explained] = np.nan
+        if self.cmd_pub is not None:   # direct drive: the nearest unexplained hit in front (+-40 deg)
+            rel = (angles[fin] - yaw + math.pi) % (2 * math.pi) - math.pi
+            front = ~explained[fin] & (np.abs(rel) < math.radians(40))
+            gap = float(np.min(ranges[np.flatnonzero(fin)][front])) - grid.robot_radius if np.any(front) else math.inf
+            self.ahead_blocked = gap
+        found = run["found_points"]
+        if len(found) < 20000:   # unexplained hits on a 5 cm raster: the waypoints keep off them
+            found.update(map(tuple, np.round(ends[~explained[fin]] / FOUND_RES).astype(int).tolist()))
         try:
             reading = scan_reading(grid, cell, origin, angles, ranges)
         except RkiError as exc:
@@ -377,21 +467,25 @@ class CoverageNode(Node):
     def _on_avoidance(self, msg: AvoidanceState) -> None:
         """The navigator announces a blocked way: the cell where the obstacle is becomes blocked, replan."""
         run = self.run
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if math.isfinite(msg.distance) and math.isfinite(msg.bearing):
+            self.last_obstacle = (t, msg.distance, msg.bearing)
         if run is None or run["state"] != CoverageProgress.STATE_RUNNING or not msg.blocked or self.pose is None:
             return
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        if t - self.t_blocked_replan < 5.0 or not (math.isfinite(msg.distance) and math.isfinite(msg.bearing)):
-            return
+        seen = self.last_obstacle
+        if t - self.t_blocked_replan < 5.0 or seen is None or t - seen[0] > 10.0:
+            return   # the obstacle was seen last more than 10 s ago: nothing to mark
+        _, distance, bearing = seen
         grid: CoverageGrid = run["grid"]
         x, y, yaw = self.pose
         here = grid.cell_of((x, y))
-        reach = grid.robot_radius + max(0.0, msg.distance) + 0.1
-        q = grid.cell_of((x + reach * math.cos(yaw + msg.bearing), y + reach * math.sin(yaw + msg.bearing)))
+        reach = grid.robot_radius + max(0.0, distance) + 0.1
+        q = grid.cell_of((x + reach * math.cos(yaw + bearing), y + reach * math.sin(yaw + bearing)))
         if here is None or q is None or q == here or grid.state[q] != FREE or grid.state[here] != FREE:
             return
         self.t_blocked_replan = t
         self.get_logger().warning(f"coverage of {run['region']}: the navigator reports the way blocked "
-                                  f"{msg.distance:.2f} m ahead; cell {tuple(int(v) for v in q)} taken as blocked")
+                                  f"{distance:.2f} m ahead; cell {tuple(int(v) for v in q)} taken as blocked")
         self._replan([q], here)
 
     def _replan(self, cells: list, here) -> None:

@@ -62,6 +62,9 @@ PARAMS = [
           read_only=True),
     Param("use_map_filter", True, "Ignore echoes the world map explains (avoid only unmapped obstacles).",
           read_only=True),
+    Param("off_path", 0.15, "Farther than this from the path, obstacles of the world map count for the zones too "
+          "[m]; a negative value: never (for paths that run close along mapped walls, e.g. coverage).", -1.0, 100.0,
+          read_only=True),
     Param("robot_radius", 0.25, "Goals: the robot's footprint radius R [m].", 0.01, 5.0, read_only=True),
     Param("plan_margin", 0.1, "Goals: clearance of planned legs beyond R [m] (R + margin <= half the narrowest "
           "door).", 0.0, 5.0, read_only=True),
@@ -121,7 +124,8 @@ class NavigatorNode(Node):
             raise ValueError("laser_mount needs x, y, yaw")
         self.nav = Navigator(NavigatorConfig(v_max=p["v_max"], omega_max=p["omega_max"],
                                              blocked_time=p["blocked_time"], wait_time=p["wait_time"],
-                                             announcement=p["announcement"]))
+                                             announcement=p["announcement"],
+                                             off_path=math.inf if p["off_path"] < 0 else p["off_path"]))
         if p["planner"] not in PLANNERS:
             raise ValueError(f"planner '{p['planner']}' unknown; valid: {', '.join(PLANNERS)}")
         if p["route_method"] not in ("shortest", "dfs"):
