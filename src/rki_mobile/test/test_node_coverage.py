@@ -76,7 +76,7 @@ def test_plan_covers_every_reachable_cell_and_progress_follows_the_pose(coverage
     assert len(res.path.poses) >= 10 and res.path.header.frame_id == "map"
     pts = np.array([(ps.pose.position.x, ps.pose.position.y) for ps in res.path.poses])
     grown = PolygonMapCore.create((0, 0, 6, 4), [[(2, 1.5), (3, 1.5), (3, 2.5), (2, 2.5)]])
-    assert grown.path_clearance(pts) >= 0.25 + 0.12 - 1e-6 or np.min(grown.clearance(pts)) >= 0.25, \
+    assert grown.path_clearance(pts) >= 0.25 + 0.15 - 1e-6 or np.min(grown.clearance(pts)) >= 0.25, \
         "waypoints must keep the robot off the walls and the box"
     assert spin_until([node, probe], lambda: bool(plans), 3.0), "the path was not handed to the navigator"
     assert len(plans[-1].poses) == len(res.path.poses)
@@ -159,3 +159,48 @@ def test_unknown_map_discovers_the_box_from_scans_and_replans(coverage, spin_unt
     cells = [(int(a), int(b)) for a, b in node.run["plan"].cells]
     assert (4, 4) not in cells, "the new plan must not enter the discovered cell"
     assert cells[0] == (4, 3), "the replan starts in the robot's cell"
+
+
+def test_direct_drive_turns_drives_and_stops_for_an_unmapped_obstacle(rclpy_context, spin_until):
+    """direct_drive: a turn, then a straight command toward the first waypoint; an obstacle ahead that the
+    map does not explain stops the robot and blocks the cell in front; bad parameters are refused."""
+    from geometry_msgs.msg import Twist
+    from rclpy.parameter import Parameter
+    with pytest.raises(ValueError, match="direct_drive"):
+        CoverageNode(context=rclpy_context, parameter_overrides=[Parameter("direct_drive", value=True)])
+    node = CoverageNode(context=rclpy_context, parameter_overrides=[Parameter("drive", value=False),
+                                                                   Parameter("direct_drive", value=True)])
+    probe = Node("probe", context=rclpy_context)
+    probe.create_publisher(PolygonMap, "world_map", GRAPH_QOS).publish(world())
+    cmds: list[Twist] = []
+    probe.create_subscription(Twist, "cmd_vel", cmds.append, 10)
+    assert spin_until([node, probe], lambda: bool(node.regions) and bool(cmds), 5.0)
+    assert cmds[-1].linear.x == 0.0 and cmds[-1].angular.z == 0.0, "no run: standing still"
+    client = probe.create_client(PlanCoverage, "plan_coverage")
+    assert spin_until([node, probe], client.service_is_ready, 5.0)
+    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 10)
+
+    def put(x, y, yaw):
+        msg = PoseWithCovarianceStamped()
+        msg.pose.pose = pose_xy_yaw(x, y, yaw)
+        pose_pub.publish(msg)
+        assert spin_until([node, probe], lambda: node.pose is not None and node.pose[:2] == (x, y), 2.0)
+    put(0.6, 0.6, 0.0)
+    future = client.call_async(PlanCoverage.Request(region="Room", known_map=True))
+    assert spin_until([node, probe], future.done, 5.0) and future.result().error_code == 0
+    wp = node.run["waypoints"][node.run["drive_index"]]
+    heading = math.atan2(wp[1] - 0.6, wp[0] - 0.6)
+    put(0.6, 0.6, heading + 1.0)                      # facing away: turn on the spot
+    n = len(cmds)
+    assert spin_until([node, probe], lambda: len(cmds) > n + 2, 2.0)
+    assert cmds[-1].linear.x == 0.0 and cmds[-1].angular.z < 0.0
+    put(0.6, 0.6, heading)                            # facing it: drive
+    n = len(cmds)
+    assert spin_until([node, probe], lambda: len(cmds) > n + 2, 2.0)
+    assert cmds[-1].linear.x > 0.0
+    node.ahead_blocked = 0.03                         # an unexplained hit 3 cm ahead of the footprint
+    replans = node.run["replans"]
+    n = len(cmds)
+    assert spin_until([node, probe], lambda: len(cmds) > n + 2, 2.0)
+    assert cmds[-1].linear.x == 0.0
+    assert node.run["replans"] == replans + 1 and node.run["discovered"] >= 1

@@ -383,8 +383,11 @@ class CoverageNode(Node):
         elif gap < p["stop_distance"]:
             grid = run["grid"]
             here = grid.cell_of((x, y))
-            q = grid.cell_of((x + (grid.robot_radius + gap + 0.1) * math.cos(yaw),
-                              y + (grid.robot_radius + gap + 0.1) * math.sin(yaw)))
+            d = grid.robot_radius + max(gap, 0.0) + 0.05   # the obstacle; if still in this cell, the next one
+            q = grid.cell_of((x + d * math.cos(yaw), y + d * math.sin(yaw)))
+            while q == here and d < grid.robot_radius + gap + grid.cell_size:
+                d += 0.1
+                q = grid.cell_of((x + d * math.cos(yaw), y + d * math.sin(yaw)))
             self.cmd_pub.publish(cmd)
             if here is not None and q is not None and q != here and grid.state[q] == FREE \
                     and grid.state[here] == FREE:
