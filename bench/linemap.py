@@ -20,7 +20,31 @@
 2. Speed: scans/s of line tracking and split-and-merge on the tour's 181-beam scans.
 3. Real data (ACES, CARMEN log with corrected poses): real_lines, real_points_within_5cm
    (fraction of the valid scan points -- ranges below 20 m -- within 5 cm of a
-   map line) and real_runtime_s (parse excluded; extraction + matching + pruning).
+   map line segment; the headline, as issue #5 defines it) and real_runtime_s
+   (parse excluded; extraction + matching + pruning). Secondary figures, to say
+   what the remaining points are (all fractions of the valid points):
+   * real_points_within_5cm_unpruned: the same against all lines, incl. those
+     seen in one scan only (pruned for the headline).
+   * real_points_line_like: points that are locally line-like -- some window of 5
+     consecutive points of their own scan (consecutive beams, neighbours at most
+     0.3 m + 5 % of the range apart) containing them has an RMS distance of at most
+     3 cm from its orthogonal least-squares line (1.5 x the range noise measured on
+     the log's walls, sigma ~ 2 cm). The rest is clutter no line can explain
+     (chair and table legs, people, plants, scattered returns, edges seen end-on).
+   * real_points_isolated: points in runs (same neighbour rule) of fewer than 5 points.
+   * real_points_within_5cm_line_like: the headline restricted to line-like points.
+   * real_line_length_m / real_duplicate_overlap_m: total map line length, and the
+     length over which two map lines run side by side (direction within 3 degrees,
+     less than 8 cm apart): the same wall mapped twice. Looser fusion tolerances
+     that keep pose-smeared copies of a wall apart raise real_points_within_5cm
+     *and* this figure; it is reported so that such a gain is visible as such.
+   * real_points_within_5cm_without_copies: the headline after dropping, longest
+     line first, every line that runs side by side with a longer kept one (as
+     above) over at least half its length -- a lower bound that copies cannot raise.
+   * real_far_breakdown: the points farther than 5 cm from the map, split into
+     seen_once_line (within 5 cm of a pruned line seen once), not_line_like (clutter),
+     line_like_5_10cm (on a wall, but 5-10 cm from its map line: range noise
+     and pose error between scans) and line_like_beyond_10cm.
 
 Usage (from the repository root)::
 
@@ -65,9 +89,13 @@ FLOOR = 2
 TARGETS = {"wall_coverage": 0.95, "spurious_ratio": 0.05, "scans_per_s": 500.0,
            "real_points_within_5cm": 0.90}
 TRACK_SIM = TrackingConfig()
-TRACK_REAL = TrackingConfig(eps_max=2.5e-3, point_max=0.1, min_points=5, min_length=0.15,
+# Real scanner (ACES log): 1 degree beams, ranges quantised to 5 cm; measured on its long
+# walls: range noise sigma ~ 2 cm (MAD), door niches ~ 11 cm deep. point_max = 3 sigma of
+# the range noise (0.1 let niche points join the wall line of the same scan).
+TRACK_REAL = TrackingConfig(eps_max=2.5e-3, point_max=0.06, min_points=5, min_length=0.15,
                             gap_abs=0.3, gap_rel=0.15)
 MATCH = MatchConfig()
+LINE_LIKE = {"window": 5, "rms_m": 0.03, "gap_abs_m": 0.3, "gap_rel": 0.05}
 
 
 # ------------------------------------------------------------------------ tour planning
@@ -344,11 +372,77 @@ def run_sim():
     }
 
 
+def line_like_points(p, window: int = LINE_LIKE["window"], rms: float = LINE_LIKE["rms_m"],
+                     gap_abs: float = LINE_LIKE["gap_abs_m"], gap_rel: float = LINE_LIKE["gap_rel"]):
+    """(line_like, isolated) masks of one scan's points (see the module doc), independent of the mapper."""
+    n = len(p.local)
+    if n == 0:
+        return np.zeros(0, dtype=bool), np.zeros(0, dtype=bool)
+    x, y = p.local[:, 0], p.local[:, 1]
+    d = np.hypot(np.diff(x), np.diff(y))
+    brk = (d > gap_abs + gap_rel * np.minimum(p.ranges[:-1], p.ranges[1:])) | (np.diff(p.beam) > 3)
+    run = np.concatenate(([0], np.cumsum(brk)))
+    isolated = np.bincount(run)[run] < window
+    if n < window:
+        return np.zeros(n, dtype=bool), isolated
+    cs = np.zeros((n + 1, 5))
+    np.cumsum(np.column_stack((x, y, x * x, y * y, x * y)), axis=0, out=cs[1:])
+    w = cs[window:] - cs[:-window]                      # sums over each window
+    mx, my = w[:, 0] / window, w[:, 1] / window
+    cxx, cyy, cxy = w[:, 2] / window - mx * mx, w[:, 3] / window - my * my, w[:, 4] / window - mx * my
+    lam = 0.5 * (cxx + cyy) - np.sqrt(0.25 * (cxx - cyy) ** 2 + cxy * cxy)   # mean squared TLS residual
+    ok = (run[window - 1:] == run[:n - window + 1]) & (lam <= rms * rms)
+    hits = np.convolve(ok.astype(int), np.ones(window, dtype=int))          # windows covering each point
+    return hits[:n] > 0, isolated
+
+
+def _alongside(lines: np.ndarray, i: int, j: np.ndarray, max_angle: float, max_sep: float) -> np.ndarray:
+    """Length [m] over which each line j runs beside line i (0 where not within max_angle / max_sep)."""
+    L = float(np.hypot(lines[i, 2] - lines[i, 0], lines[i, 3] - lines[i, 1]))
+    p = lines[i, :2]
+    u = (lines[i, 2:] - p) / L
+    n = np.array([-u[1], u[0]])
+    t1, t2 = (lines[j, :2] - p) @ u, (lines[j, 2:] - p) @ u
+    o1, o2 = (lines[j, :2] - p) @ n, (lines[j, 2:] - p) @ n
+    lo, hi = np.maximum(0.0, np.minimum(t1, t2)), np.minimum(L, np.maximum(t1, t2))
+    tc = 0.5 * (lo + hi)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        oc = np.where(np.abs(t2 - t1) > 1e-9, o1 + (tc - t1) * (o2 - o1) / (t2 - t1), 0.5 * (o1 + o2))
+    parallel = angle_diff(seg_angles(lines[j]), seg_angles(lines[i:i + 1])[0]) <= max_angle
+    beside = parallel & (np.abs(oc) < max_sep)
+    return np.where(beside, np.clip(hi - lo, 0.0, None), 0.0)
+
+
+def duplicate_overlap(lines: np.ndarray, max_angle: float = math.radians(3.0),
+                      max_sep: float = 0.08) -> float:
+    """Length [m] over which pairs of lines run side by side (see the module doc)."""
+    L = np.hypot(lines[:, 2] - lines[:, 0], lines[:, 3] - lines[:, 1])
+    idx = np.arange(len(L))
+    total = 0.0
+    for i in range(len(L)):
+        j = idx[(L < L[i]) | ((L == L[i]) & (idx > i))]       # each pair once
+        total += float(_alongside(lines, i, j, max_angle, max_sep).sum())
+    return total
+
+
+def drop_copies(lines: np.ndarray, max_angle: float = math.radians(3.0), max_sep: float = 0.08) -> np.ndarray:
+    """Lines without those running beside a longer kept line over >= half their length (module doc)."""
+    L = np.hypot(lines[:, 2] - lines[:, 0], lines[:, 3] - lines[:, 1])
+    drop = np.zeros(len(L), dtype=bool)
+    for i in np.argsort(-L, kind="stable"):
+        if drop[i]:
+            continue
+        j = np.flatnonzero((L <= L[i]) & (np.arange(len(L)) != i) & ~drop)
+        drop[j[_alongside(lines, i, j, max_angle, max_sep) >= 0.5 * L[j]]] = True
+    return lines[~drop]
+
+
 def run_real():
     log = load_carmen(DATA, no_return_range=50.0)
     t = time.perf_counter()
     lmap = LineMap(MATCH)
     pts_all, skipped = [], SkipCounts()
+    scans_pts = []
     for s in log.scans:
         p = scan_to_points(s.ranges, s.angle_min, s.angle_increment, s.laser_pose, 0.0, 20.0)
         ex = extract_lines_tracking(p, TRACK_REAL)
@@ -356,15 +450,43 @@ def run_real():
         for seg in ex.world:
             lmap.add(seg)
         pts_all.append(p.world)
+        scans_pts.append(p)
     before = len(lmap)
+    all_lines = lmap.array()
+    once_lines = np.array([m.segment.as_array() for m in lmap.lines if m.count < 2]).reshape(-1, 4)
     lmap.prune(2)
     runtime = time.perf_counter() - t
     lines = lmap.array()
     P = np.vstack(pts_all)
-    within = float(near_lines(P, None, lines, 0.05, math.inf, chunk=5000).mean())
+    near = near_lines(P, None, lines, 0.05, math.inf, chunk=5000)
+    within = float(near.mean())
+    near_all = near_lines(P, None, all_lines, 0.05, math.inf, chunk=5000)
+    near_once = near_lines(P, None, once_lines, 0.05, math.inf, chunk=5000) if len(once_lines) else \
+        np.zeros(len(P), dtype=bool)
+    near10 = near_lines(P, None, lines, 0.10, math.inf, chunk=5000)
+    near_nocopy = near_lines(P, None, drop_copies(lines), 0.05, math.inf, chunk=5000)
+    masks = [line_like_points(p) for p in scans_pts]
+    line_like = np.concatenate([m[0] for m in masks])
+    isolated = np.concatenate([m[1] for m in masks])
+    far = ~near
+    rest = far & ~near_once
+    n = len(P)
     png_aces(lines, P, OUT / "linemap_aces.png")
     return {"real_scans": len(log.scans), "real_lines_before_prune": before, "real_lines": len(lines),
-            "real_points": int(len(P)), "real_points_within_5cm": round(within, 4),
+            "real_points": int(n), "real_points_within_5cm": round(within, 4),
+            "real_points_within_5cm_unpruned": round(float(near_all.mean()), 4),
+            "real_line_length_m": round(float(np.hypot(*(lines[:, 2:] - lines[:, :2]).T).sum()), 1),
+            "real_duplicate_overlap_m": round(duplicate_overlap(lines), 1),
+            "real_points_within_5cm_without_copies": round(float(near_nocopy.mean()), 4),
+            "real_points_line_like": round(float(line_like.mean()), 4),
+            "real_points_isolated": round(float(isolated.mean()), 4),
+            "real_points_within_5cm_line_like": round(float(near[line_like].mean()), 4),
+            "real_far_breakdown": {
+                "far": round(float(far.mean()), 4),
+                "seen_once_line": round(float((far & near_once).sum() / n), 4),
+                "not_line_like": round(float((rest & ~line_like).sum() / n), 4),
+                "line_like_5_10cm": round(float((rest & line_like & near10).sum() / n), 4),
+                "line_like_beyond_10cm": round(float((rest & line_like & ~near10).sum() / n), 4)},
             "real_runtime_s": round(runtime, 3), "real_skipped": skipped.as_dict(),
             "real_skipped_records": log.skipped}
 
@@ -401,7 +523,8 @@ def main() -> None:
         "date": datetime.datetime.now().isoformat(timespec="seconds"), "python": platform.python_version(),
         "machine": platform.machine(), "numpy": np.__version__, "world": "lecture_building", "floor": FLOOR,
         "tracking_sim": TRACK_SIM.__dict__, "tracking_real": TRACK_REAL.__dict__, "matching": MATCH.__dict__,
-        "prune_min_count": 2, "real_data": str(DATA), "real_range_cut_m": 20.0,
+        "prune_min_count": 2, "real_data": str(DATA),
+        "real_range_cut_m": 20.0, "line_like": LINE_LIKE,
         "metric_tolerances": {"distance_m": 0.05, "angle_deg": 2.0, "wall_bin_m": 0.05},
     }
     (OUT / "linemap.json").write_text(json.dumps(res, indent=2, default=float))
@@ -415,12 +538,16 @@ def main() -> None:
             ("split_merge_scans_per_s", res["split_merge_scans_per_s"], "", None),
             ("real_lines", res["real_lines"], "", None),
             ("real_points_within_5cm", res["real_points_within_5cm"], ">=", TARGETS["real_points_within_5cm"]),
+            ("real_points_within_5cm_unpruned", res["real_points_within_5cm_unpruned"], "", None),
+            ("real_points_within_5cm_without_copies", res["real_points_within_5cm_without_copies"], "", None),
+            ("real_points_line_like", res["real_points_line_like"], "", None),
+            ("real_points_within_5cm_line_like", res["real_points_within_5cm_line_like"], "", None),
             ("real_runtime_s", res["real_runtime_s"], "", None)]
-    print(f"{'figure':30s} {'value':>10s}  target   ok")
+    print(f"{'figure':38s} {'value':>10s}  target   ok")
     for name, v, op, tgt in rows:
         ok = "" if tgt is None else ("yes" if (v >= tgt if op == ">=" else v <= tgt) else "NO")
         ts = "" if tgt is None else f"{op}{tgt}"
-        print(f"{name:30s} {v:>10} {ts:>8s} {ok:>4s}")
+        print(f"{name:38s} {v:>10} {ts:>8s} {ok:>4s}")
     print(f"wrote {OUT / 'linemap.json'}")
 
 

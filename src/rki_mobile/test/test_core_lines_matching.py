@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from rki_mobile.core.errors import InvalidInput
@@ -80,3 +81,75 @@ def test_zero_length_or_nan_line_is_rejected():
         with pytest.raises(InvalidInput):
             w.add(bad)
     assert len(w) == 0
+
+
+def test_weighted_fusion_divides_ab_in_the_ratio_of_the_weights():
+    """weights=(3, 1): C = A + 1/4 (B - A); equal weights give the lecture's midpoints."""
+    longer, shorter = LineSegment(0.0, 0.0, 4.0, 0.0), LineSegment(1.0, 0.04, 3.0, 0.04)
+    f = fuse_lecture(longer, shorter, weights=(3.0, 1.0))
+    assert (f.x1, f.y1, f.x2, f.y2) == pytest.approx((0.0, 0.01, 4.0, 0.01))
+    g = fuse_lecture(longer, shorter, weights=(2.0, 2.0))
+    assert (g.x1, g.y1, g.x2, g.y2) == pytest.approx((0.0, 0.02, 4.0, 0.02))
+    for bad in ((0.0, 0.0), (-1.0, 1.0), (math.nan, 1.0)):
+        with pytest.raises(InvalidInput):
+            fuse_lecture(longer, shorter, weights=bad)
+    with pytest.raises(InvalidInput):
+        MatchConfig(weighting="length")
+
+
+def test_count_weighting_keeps_a_well_observed_line_in_place():
+    """Nine observations at y = 0 and a tenth at y = 0.05: the line moves 0.05 / 10, not half-way."""
+    counted = LineMap(MatchConfig(extend=False))
+    lecture = LineMap(MatchConfig(extend=False, weighting="lecture"))
+    for w in (counted, lecture):
+        for _ in range(9):
+            w.add(LineSegment(0.0, 0.0, 4.0, 0.0))
+        w.add(LineSegment(0.0, 0.05, 4.0, 0.05))
+        assert len(w) == 1 and w.lines[0].count == 10
+    assert counted.lines[0].segment.y1 == pytest.approx(0.005)
+    assert lecture.lines[0].segment.y1 == pytest.approx(0.025)
+
+
+def test_short_tilted_observations_do_not_tilt_a_long_wall():
+    """Two short observations rising 4 cm at one end of a wall seen 20 times tilt it by < 0.1 deg
+    with count weighting; halving (the lecture) tilts it by > 0.5 deg."""
+    tilt = {}
+    for weighting in ("count", "lecture"):
+        w = LineMap(MatchConfig(weighting=weighting))
+        for _ in range(20):
+            w.add(LineSegment(0.0, 0.0, 3.0, 0.0))
+        w.add(LineSegment(2.5, 0.0, 3.0, 0.04))
+        w.add(LineSegment(2.5, 0.0, 3.0, 0.04))
+        assert len(w) == 1
+        tilt[weighting] = abs(math.degrees(w.lines[0].segment.angle))
+    assert tilt["count"] < 0.1 < 0.5 < tilt["lecture"]
+
+
+def test_prune_keeps_well_supported_single_observations_on_request():
+    """prune(2, min_points=20) keeps a line seen once with 30 points and drops one with 8."""
+    w = LineMap()
+    w.add(LineSegment(0.0, 0.0, 4.0, 0.0, n_points=40))
+    w.add(LineSegment(0.5, 0.01, 3.5, 0.01, n_points=30))
+    w.add(LineSegment(10.0, 10.0, 12.0, 10.0, n_points=30))
+    w.add(LineSegment(20.0, 10.0, 21.0, 10.0, n_points=8))
+    assert w.prune(2, min_points=20) == 1
+    assert len(w) == 2 and sorted(m.count for m in w.lines) == [1, 2]
+
+
+def test_box_prefilter_does_not_change_line_matching():
+    """line_match (bounding-box prefilter, then oriented rectangles) equals the plain separating-axis test."""
+    from rki_mobile.core.lines.matching import boxes_overlap, line_match
+    rng = np.random.default_rng(7)
+    p = rng.uniform(0.0, 6.0, (400, 2))
+    ang = rng.uniform(-math.pi, math.pi, 400)
+    L = rng.uniform(0.05, 2.0, 400)
+    others = np.column_stack((p, p + L[:, None] * np.column_stack((np.cos(ang), np.sin(ang)))))
+    cfg = MatchConfig(max_angle=math.pi, max_dist=1e9, box_margin=0.15)
+    n_overlap = 0
+    for k in range(40):
+        seg = LineSegment(*others[k])
+        ok, _ = line_match(seg, others, cfg)
+        ref = boxes_overlap(seg.as_array(), others, cfg.box_margin)
+        assert np.array_equal(ok, ref)
+        n_overlap += int(ref.sum())
+    assert n_overlap > 40          # the test does see overlapping boxes

@@ -80,3 +80,28 @@ def test_teach_in_adds_place_nodes_linked_to_their_region():
     assert out.resolve("coffee") == "coffee"
     assert out.route_shortest("coffee", "Hall1").nodes == ("coffee", "Room1", "Hall1")
     assert "coffee" not in topo.nodes
+
+
+def test_door_is_found_whatever_the_direction_of_the_wall_lines():
+    """The direction in which a map line is stored is arbitrary: walls beside a 0.9 m door pointing
+    towards, away from or along each other all give the one door (walls pointing away from each
+    other were missed before: the gap was only sought beyond the stored end of a wall)."""
+    left, right = (0.0, 4.0, 4.05, 4.0), (4.95, 4.0, 10.0, 4.0)
+    for fl in (False, True):
+        for fr in (False, True):
+            a = LineSegment(*(left[2:] + left[:2] if fl else left))
+            b = LineSegment(*(right[2:] + right[:2] if fr else right))
+            _, gaps = topology_from_lines([a, b], BUILDING, floor=1)
+            assert len(gaps) == 1, (fl, fr)
+            assert gaps[0].position == pytest.approx((4.5, 4.0)) and gaps[0].width == pytest.approx(0.9)
+            assert len(find_gaps([a, b])) == 1
+
+
+def test_door_beside_a_slightly_tilted_wall_is_found_from_the_straight_one():
+    """Collinearity is judged from the reference wall's line; a wall tilted by 0.55 deg (its far end
+    8.7 cm off the other wall's line) is still accepted from the straight wall's side."""
+    tilted = LineSegment(0.0, 3.991, 4.05, 4.03)
+    straight = LineSegment(4.95, 4.0, 10.0, 4.0)
+    for segs in ([tilted, straight], [straight, tilted]):
+        gaps = find_gaps(segs)
+        assert len(gaps) == 1 and gaps[0].width == pytest.approx(0.9, abs=0.01)

@@ -10,7 +10,7 @@ import pytest
 
 from rki_mobile.core.errors import InvalidInput
 from rki_mobile.core.geometry2d import Pose2D
-from rki_mobile.core.lines.scan import scan_to_points
+from rki_mobile.core.lines.scan import ScanPoints, scan_to_points
 from rki_mobile.core.lines.split_merge import SplitMergeConfig, extract_lines_split_merge
 from rki_mobile.core.lines.tracking import TrackingConfig, extract_lines_tracking, lecture_fit
 
@@ -127,3 +127,100 @@ def test_lines_core_imports_no_ros():
                 [node.module or ""] if isinstance(node, ast.ImportFrom) else []
             for n in names:
                 assert not n.startswith(("rclpy", "rki_sim_bridge")) and not n.endswith("_msgs"), (f, n)
+
+
+REAL_LIKE = dict(eps_max=2.5e-3, point_max=0.06, min_points=5, min_length=0.15, gap_abs=0.3, gap_rel=0.15)
+BEAMS_1DEG = np.radians(np.arange(-90.0, 90.0, 1.0))
+
+
+def niche_scan(seed: int) -> np.ndarray:
+    """180 ranges (1 degree) of a wall y = 2 with 15 cm deep niches every 0.4 m, noise 2 cm, ranges
+    quantised to 5 cm like the real ACES scanner: pieces of ~10 points each."""
+    rng = np.random.default_rng(seed)
+    r = np.full(BEAMS_1DEG.size, np.nan)
+    for k, a in enumerate(BEAMS_1DEG):
+        s, c = math.sin(a), math.cos(a)
+        if s < 0.3:
+            continue
+        for depth in (2.0, 2.15):
+            if (math.floor(depth * c / s / 0.4) % 2 == 0) == (depth == 2.0):
+                r[k] = depth / s
+                break
+    ok = np.isfinite(r)
+    r[ok] = np.round((r[ok] + rng.normal(0.0, 0.02, ok.sum())) / 0.05) * 0.05 + 0.01
+    return r
+
+
+def kept_fraction(cfg: TrackingConfig, seeds=range(30)) -> float:
+    fr = []
+    for seed in seeds:
+        ex = extract_lines_tracking(scan_to_points(niche_scan(seed), BEAMS_1DEG[0], math.radians(1.0)), cfg)
+        fr.append(sum(e - s for s, e in ex.spans) / (np.isfinite(niche_scan(seed)).sum()))
+    return float(np.mean(fr))
+
+
+def test_point_test_waits_for_a_determined_line():
+    """On short noisy wall pieces, testing new points against the line through only 2 points fragments
+    the pieces below min_points (old behaviour, point_max_from=2); waiting for min_points keeps them."""
+    old = kept_fraction(TrackingConfig(**REAL_LIKE, point_max_from=2, restart=False))
+    new = kept_fraction(TrackingConfig(**REAL_LIKE, restart=False))
+    assert old < 0.65 and new > 0.82
+
+
+def test_restart_drops_an_outlier_that_starts_a_line():
+    """A stray return 8 cm in front of a wall, as the first point of the run: the plain tracker starts
+    the line there and loses wall points with it; with restart only the stray point is dropped."""
+    x = np.linspace(0.2, 1.4, 25)
+    pts = np.column_stack((x, np.full_like(x, 1.5)))
+    pts[0, 1] = 1.42
+    r = np.hypot(pts[:, 0], pts[:, 1])
+    sp = ScanPoints(pts, pts, np.arange(len(pts)), r, len(pts), 0, Pose2D())
+    cfg = TrackingConfig(eps_max=1e-4, point_max=0.03)
+    plain = extract_lines_tracking(sp, TrackingConfig(eps_max=1e-4, point_max=0.03, restart=False))
+    new = extract_lines_tracking(sp, cfg)
+    assert new.spans == [(1, 25)]
+    assert abs(new.local[0].y1 - 1.5) < 1e-9 and abs(new.local[0].y2 - 1.5) < 1e-9
+    assert plain.spans == [(2, 25)]             # the wall point after the stray one is lost
+
+
+def _reference_spans(local, start, end, cfg):
+    """Point-by-point line tracking, written plainly (the vectorised tracker must agree)."""
+    spans, s = [], start
+    while s < end:
+        if end - s < 2:
+            spans.append((s, end))
+            break
+        e = end
+        for i in range(s + 1, end):
+            _, _, _, eps = lecture_fit(local[s:i + 1, 0], local[s:i + 1, 1])
+            if not math.isfinite(eps) or eps > cfg.eps_max:
+                e = i
+                break
+            if cfg.point_max is not None and i - s >= max(2, cfg.point_max_start):
+                a, b, c, eps_prev = lecture_fit(local[s:i, 0], local[s:i, 1])
+                if math.isfinite(eps_prev) and abs(a * local[i, 0] + b * local[i, 1] - c) / math.hypot(a, b) \
+                        > cfg.point_max:
+                    e = i
+                    break
+        if cfg.restart and e - s < cfg.min_points and e < end:
+            spans.append((s, s + 1))
+            s += 1
+            continue
+        spans.append((s, e))
+        s = e
+    return spans
+
+
+@pytest.mark.parametrize("cfg", [TrackingConfig(), TrackingConfig(**REAL_LIKE),
+                                 TrackingConfig(**REAL_LIKE, point_max_from=2, restart=False),
+                                 TrackingConfig(eps_max=1e-3, point_max=None)])
+def test_vectorised_tracker_equals_point_by_point_tracking(cfg):
+    """track_lines (prefix sums, growing windows) gives exactly the spans of the plain loop, also
+    for runs much longer than its first window."""
+    from rki_mobile.core.lines.tracking import track_lines
+    for seed in range(4):
+        for r in (niche_scan(seed), corner_scan(noise=0.01, seed=seed)):
+            a = np.radians(np.arange(r.size) * (180.0 / r.size) - 90.0)
+            pts = scan_to_points(r, a[0], a[1] - a[0])
+            run = (0, len(pts.local))
+            assert track_lines(pts.local, *run, cfg) == _reference_spans(pts.local, *run, cfg)

@@ -18,6 +18,21 @@ For a new line m_j (lecture 2.3, "Geometrische Weltmodellierung", Line Matching)
 Otherwise m_j is added to W. Each line counts how many observations it fused
 (observation count); lines seen fewer than ``min_count`` times can be pruned.
 
+Weighting (``weighting``, default "count"): the lecture halves A B and A' B',
+i.e. gives both lines the same weight. Applied incrementally that is a running
+average with weight 1/2 on the newest observation: a wall line built from 100
+scans moves half-way towards every new (noisy, possibly short and tilted)
+observation, and its two ends drift independently, so long walls ended up tilted
+and offset by several centimetres (real ACES log: 0.750 -> 0.824 of the scan
+points within 5 cm of the map by this change alone; simulated building: a 2.6 m
+wall beside a door tilted by 1.5 degrees). With weights W_l (longer line) and
+W_s (shorter line) the construction stays the lecture's -- same helper line,
+feet B, B' -- but C divides A B, and C' divides A' B', in the ratio W_s : W_l,
+i.e. C = A + W_s / (W_l + W_s) (B - A). "count" uses the observation counts (two
+single observations are halved exactly as in the lecture; the fused line's
+offsets become a running mean over all its observations), "points" the numbers of scan
+points, "lecture" always halves.
+
 Extension beyond the lecture (``extend=True``, default): the lecture's C C' is
 as long as the longer line, so a wall seen piecewise would never grow; the
 fused line is therefore extended along C C' to cover the projections of all four
@@ -35,7 +50,9 @@ import numpy as np
 from rki_mobile.core.errors import InvalidInput
 from rki_mobile.core.lines.scan import LineSegment
 
-__all__ = ["MatchConfig", "MapLine", "LineMap", "fuse_lecture", "boxes_overlap", "line_match"]
+__all__ = ["MatchConfig", "MapLine", "LineMap", "fuse_lecture", "boxes_overlap", "line_match", "WEIGHTINGS"]
+
+WEIGHTINGS = ("lecture", "count", "points")
 
 
 @dataclass(frozen=True)
@@ -48,6 +65,11 @@ class MatchConfig:
         max_dist: Largest distance d_max of the shorter line's endpoints from the longer line [m].
         extend: Extend the fused line C C' to the union of both lines (see module doc).
         max_refuse: Most re-matches of one fused line against the rest of W per insertion [1].
+        weighting: How C divides A B (and C' divides A' B') in a fusion: "lecture" halves
+            them (the lecture's construction), "count" divides them in the ratio of the
+            observation counts of the two lines, "points" in the ratio of their scan-point
+            numbers (see :func:`fuse_lecture`). "lecture" and "count" fuse two single
+            observations alike.
     """
 
     box_margin: float = 0.1
@@ -55,8 +77,11 @@ class MatchConfig:
     max_dist: float = 0.08
     extend: bool = True
     max_refuse: int = 8
+    weighting: str = "count"
 
     def __post_init__(self) -> None:
+        if self.weighting not in WEIGHTINGS:
+            raise InvalidInput(f"MatchConfig.weighting={self.weighting!r}; valid: {', '.join(WEIGHTINGS)}")
         for name in ("box_margin", "max_angle", "max_dist"):
             v = getattr(self, name)
             if not (math.isfinite(v) and v >= 0.0):
@@ -78,7 +103,8 @@ class MapLine:
     count: int = 1
 
 
-def fuse_lecture(longer: LineSegment, shorter: LineSegment, extend: bool = False) -> LineSegment:
+def fuse_lecture(longer: LineSegment, shorter: LineSegment, extend: bool = False,
+                 weights: tuple[float, float] | None = None) -> LineSegment:
     """Fuse two lines by the lecture's construction (lecture 2.3, Line Matching, step 3).
 
     With A A' the longer line, u its unit direction and n its unit normal, the
@@ -86,16 +112,22 @@ def fuse_lecture(longer: LineSegment, shorter: LineSegment, extend: bool = False
     endpoints P, P' (ordered along u) have the feet B = A + ((P - A) . n) n and
     B' = A' + ((P' - A') . n) n on them; C = (A + B) / 2, C' = (A' + B') / 2.
 
+    With ``weights = (W_l, W_s)`` C divides A B (and C' divides A' B') in the ratio
+    W_s : W_l instead of halving it: C = A + W_s / (W_l + W_s) (B - A) (see the
+    module doc); ``None`` or equal weights give the lecture's midpoints.
+
     Args:
         longer: The longer line A A' (the caller decides which is longer).
         shorter: The shorter line.
         extend: Extend C C' to cover the projections of all four endpoints (not in the lecture).
+        weights: (weight of the longer, weight of the shorter line), finite, >= 0,
+            not both 0; None halves (the lecture).
 
     Returns:
         The fused line C C' (n_points summed, rms the larger of both).
 
     Raises:
-        InvalidInput: If the longer line has zero length.
+        InvalidInput: If the longer line has zero length or the weights are invalid.
     """
     ax, ay, a2x, a2y = longer.x1, longer.y1, longer.x2, longer.y2
     L = math.hypot(a2x - ax, a2y - ay)
@@ -110,8 +142,14 @@ def fuse_lecture(longer: LineSegment, shorter: LineSegment, extend: bool = False
     sb2 = (q[0] - a2x) * nx + (q[1] - a2y) * ny
     bx, by = ax + sb * nx, ay + sb * ny
     b2x, b2y = a2x + sb2 * nx, a2y + sb2 * ny
-    cx, cy = 0.5 * (ax + bx), 0.5 * (ay + by)
-    c2x, c2y = 0.5 * (a2x + b2x), 0.5 * (a2y + b2y)
+    w = 0.5
+    if weights is not None:
+        wl, ws = float(weights[0]), float(weights[1])
+        if not (math.isfinite(wl) and math.isfinite(ws) and wl >= 0.0 and ws >= 0.0 and wl + ws > 0.0):
+            raise InvalidInput(f"fusion weights {weights!r} are invalid; valid: finite, >= 0, not both 0")
+        w = ws / (wl + ws)
+    cx, cy = ax + w * (bx - ax), ay + w * (by - ay)
+    c2x, c2y = a2x + w * (b2x - a2x), a2y + w * (b2y - a2y)
     n_pts = longer.n_points + shorter.n_points
     rms = max(longer.rms, shorter.rms)
     if not extend:
@@ -166,7 +204,16 @@ def line_match(seg: LineSegment, others: np.ndarray, cfg: MatchConfig) -> tuple[
     """
     others = np.asarray(others, float).reshape(-1, 4)
     s = seg.as_array()
-    ok = boxes_overlap(s, others, cfg.box_margin)
+    # the Linienumrahmung lies within the segment's axis-aligned box grown by margin * sqrt(2):
+    # test that first and the oriented rectangles only where those boxes overlap
+    g = 2.0 * cfg.box_margin * math.sqrt(2.0) + 1e-9
+    ok = ((np.minimum(others[:, 0], others[:, 2]) <= max(s[0], s[2]) + g)
+          & (np.maximum(others[:, 0], others[:, 2]) >= min(s[0], s[2]) - g)
+          & (np.minimum(others[:, 1], others[:, 3]) <= max(s[1], s[3]) + g)
+          & (np.maximum(others[:, 1], others[:, 3]) >= min(s[1], s[3]) - g))
+    cand = np.flatnonzero(ok)
+    if cand.size:
+        ok[cand] = boxes_overlap(s, others[cand], cfg.box_margin)
     d_o = others[:, 2:] - others[:, :2]
     len_o = np.hypot(d_o[:, 0], d_o[:, 1])
     ang_o = np.arctan2(d_o[:, 1], d_o[:, 0])
@@ -242,10 +289,11 @@ class LineMap:
                 break
             k = int(np.flatnonzero(ok)[np.argmin(d_max[ok])])
             other = self._lines[k]
+            wo, wc = self._weight(other.segment, other.count), self._weight(current, cnt)
             if other.segment.length >= current.length:
-                current = fuse_lecture(other.segment, current, self.cfg.extend)
+                current = fuse_lecture(other.segment, current, self.cfg.extend, (wo, wc))
             else:
-                current = fuse_lecture(current, other.segment, self.cfg.extend)
+                current = fuse_lecture(current, other.segment, self.cfg.extend, (wc, wo))
             cnt += other.count
             self._remove(k)
             result = "fused"
@@ -257,13 +305,29 @@ class LineMap:
             self.added += 1
         return result
 
+    def _weight(self, seg: LineSegment, count: int) -> float:
+        """Weight of a line in a fusion, per ``cfg.weighting``."""
+        w = self.cfg.weighting
+        if w == "lecture":
+            return 1.0
+        if w == "points" and seg.n_points > 0:
+            return float(seg.n_points)
+        return float(count)
+
     def add_many(self, segments) -> int:
         """Insert several lines; returns how many were fused."""
         return sum(self.add(s) == "fused" for s in segments)
 
-    def prune(self, min_count: int = 2) -> int:
-        """Remove lines observed fewer than ``min_count`` times; returns how many were removed."""
-        keep = [m for m in self._lines if m.count >= min_count]
+    def prune(self, min_count: int = 2, min_points: int | None = None) -> int:
+        """Remove lines observed fewer than ``min_count`` times; returns how many were removed.
+
+        Args:
+            min_count: Fewest observations of a kept line [1].
+            min_points: If given, a line with at least this many scan points (``n_points``)
+                is kept even if observed fewer than ``min_count`` times [1].
+        """
+        keep = [m for m in self._lines
+                if m.count >= min_count or (min_points is not None and m.segment.n_points >= min_points)]
         removed = len(self._lines) - len(keep)
         self._lines = keep
         self._arr = np.array([m.segment.as_array() for m in keep]).reshape(-1, 4)

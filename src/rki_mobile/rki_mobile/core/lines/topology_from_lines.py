@@ -145,9 +145,12 @@ def find_walls(lines, cfg: DoorConfig | None = None) -> np.ndarray:
 def find_gaps(lines, cfg: DoorConfig | None = None) -> list[GapCandidate]:
     """Gaps of door or passage width between collinear wall lines.
 
-    For each ordered pair of collinear walls (i before j along their common
-    direction), the gap runs from the end of i to the start of j; it counts only
-    if no other collinear wall covers any part of it.
+    For each wall i and each of its two ends, the nearest collinear wall j beyond
+    that end (along i's direction) is sought; the gap runs from that end of i to
+    the facing end of j and counts only if no other collinear wall covers any part
+    of it. Both ends are searched because the direction in which a map line is
+    stored is arbitrary (two walls beside a door may point away from each other);
+    each pair of walls gives at most one gap.
 
     Args:
         lines: LineSegments or an (S, 4) array [m].
@@ -160,40 +163,48 @@ def find_gaps(lines, cfg: DoorConfig | None = None) -> list[GapCandidate]:
     a = segments_array(lines)
     walls = find_walls(a, cfg)
     out: list[GapCandidate] = []
+    pairs: set[frozenset] = set()
     lo, hi = cfg.door_width[0], cfg.passage_width[1]
-    for ii, i in enumerate(walls):
-        p, q = a[i, :2], a[i, 2:]
-        L = float(np.hypot(*(q - p)))
-        u = (q - p) / L
-        n = np.array([-u[1], u[0]])
-        others = a[walls]
-        t1 = (others[:, :2] - p) @ u
-        t2 = (others[:, 2:] - p) @ u
-        o1 = (others[:, :2] - p) @ n
-        o2 = (others[:, 2:] - p) @ n
-        d = others[:, 2:] - others[:, :2]
-        ang = np.abs((np.arctan2(d[:, 1], d[:, 0]) - math.atan2(u[1], u[0]) + math.pi / 2) % math.pi - math.pi / 2)
-        col = (ang <= cfg.max_angle) & (np.maximum(np.abs(o1), np.abs(o2)) <= cfg.max_offset)
-        tmin, tmax = np.minimum(t1, t2), np.maximum(t1, t2)
-        # walls j that start after the end of i (t = L)
-        cand = np.flatnonzero(col & (tmin > L))
-        if cand.size == 0:
-            continue
-        k = cand[np.argmin(tmin[cand])]
-        start = tmin[k]
-        # no collinear wall may cover any part of (L, start)
-        blocked = col & (tmax > L + 1e-6) & (tmin < start - 1e-6)
-        blocked[ii] = False
-        blocked[k] = False
-        if blocked.any():
-            continue
-        width = float(start - L)
-        if not lo <= width <= hi:
-            continue
-        centre = p + u * (L + 0.5 * width)
-        kind = "door" if width <= cfg.door_width[1] else "passage"
-        out.append(GapCandidate((float(centre[0]), float(centre[1])), width,
-                                float(math.atan2(u[1], u[0])), kind, (int(i), int(walls[k]))))
+    others = a[walls]
+    d = others[:, 2:] - others[:, :2]
+    others_ang = np.arctan2(d[:, 1], d[:, 0])
+    # first beyond the stored end of every wall, then beyond its start
+    for backwards in (False, True):
+        for ii, i in enumerate(walls):
+            p, q = (a[i, 2:], a[i, :2]) if backwards else (a[i, :2], a[i, 2:])
+            L = float(np.hypot(*(q - p)))
+            u = (q - p) / L
+            n = np.array([-u[1], u[0]])
+            t1 = (others[:, :2] - p) @ u
+            t2 = (others[:, 2:] - p) @ u
+            o1 = (others[:, :2] - p) @ n
+            o2 = (others[:, 2:] - p) @ n
+            ang = np.abs((others_ang - math.atan2(u[1], u[0]) + math.pi / 2) % math.pi - math.pi / 2)
+            col = (ang <= cfg.max_angle) & (np.maximum(np.abs(o1), np.abs(o2)) <= cfg.max_offset)
+            tmin, tmax = np.minimum(t1, t2), np.maximum(t1, t2)
+            # walls j that start after the end of i (t = L)
+            cand = np.flatnonzero(col & (tmin > L))
+            if cand.size == 0:
+                continue
+            k = cand[np.argmin(tmin[cand])]
+            pair = frozenset((int(i), int(walls[k])))
+            if pair in pairs:
+                continue
+            start = tmin[k]
+            # no collinear wall may cover any part of (L, start)
+            blocked = col & (tmax > L + 1e-6) & (tmin < start - 1e-6)
+            blocked[ii] = False
+            blocked[k] = False
+            if blocked.any():
+                continue
+            width = float(start - L)
+            if not lo <= width <= hi:
+                continue
+            pairs.add(pair)
+            centre = p + u * (L + 0.5 * width)
+            kind = "door" if width <= cfg.door_width[1] else "passage"
+            out.append(GapCandidate((float(centre[0]), float(centre[1])), width,
+                                    float(math.atan2(u[1], u[0])), kind, (int(i), int(walls[k]))))
     return sorted(out, key=lambda g: g.position)
 
 

@@ -26,14 +26,29 @@ moved into the map frame.
 
 Speed: with prefix (cumulative) sums of x, y, x^2, y^2, x y the sums of any
 run of points are five differences, so each incremental fit is O(1); the first
-point at which epsilon exceeds the threshold is found with one vectorised
-comparison per line (not per point).
+point at which epsilon exceeds the threshold is found with vectorised
+comparisons over a window of new points that grows geometrically (not per point).
 
 Extension beyond the lecture (optional, on by default): a line is also closed
 when the new point lies farther than ``point_max`` from the line through the
 previous points; without it a few points round a corner are absorbed before
 the *mean* error epsilon grows past its threshold. ``point_max=None`` gives the
-lecture's criterion alone.
+lecture's criterion alone. The point test starts only once the line has
+``point_max_from`` points (default: ``min_points``): the line through two or
+three neighbouring points has an arbitrary direction when the point spacing is
+comparable to the range noise (real scanner: 1 degree, ~3.5 cm spacing at 2 m,
+ranges quantised to 5 cm), and testing against it broke real walls into
+fragments shorter than ``min_points`` that were then dropped. A line shorter
+than ``point_max_from`` is closed by the lecture's epsilon alone.
+
+Extension (``restart``, on by default): the lecture starts the next line at the
+point that closed the current one. If that point is an outlier (a single stray
+return, a leg, the edge of a door frame) the new line through it closes again
+after one or two points, and those points are lost with it. A line that cannot
+reach ``min_points`` points therefore drops only its first point, and tracking
+restarts at the following point; a line that reaches ``min_points`` closes as in
+the lecture. ``restart=False`` gives the plain tracker. (Each dropped point is
+counted in ``SkipCounts.too_few_points`` as a one-point candidate line.)
 """
 from __future__ import annotations
 
@@ -67,6 +82,12 @@ class TrackingConfig:
             never share a line [m].
         gap_rel: Range-proportional part of the gap [1].
         max_missing_beams: Consecutive invalid beams tolerated inside one line [1].
+        point_max_from: Points a line must have before the point_max test applies [1]
+            (>= 2; None: ``min_points``); shorter lines are closed by epsilon alone.
+        restart: If a line is closed with fewer than ``min_points`` points (it would be
+            dropped), drop only its first point and start the next line at the following
+            point, instead of at the point that closed it (see module doc); False gives
+            the plain tracker.
     """
 
     eps_max: float = 4e-4
@@ -76,6 +97,13 @@ class TrackingConfig:
     gap_abs: float = 0.2
     gap_rel: float = 0.05
     max_missing_beams: int = 2
+    point_max_from: int | None = None
+    restart: bool = True
+
+    @property
+    def point_max_start(self) -> int:
+        """Points a line must have before the point_max test applies (point_max_from resolved) [1]."""
+        return self.min_points if self.point_max_from is None else self.point_max_from
 
     def __post_init__(self) -> None:
         checks = [
@@ -88,6 +116,9 @@ class TrackingConfig:
             ("gap_rel", self.gap_rel >= 0.0 and math.isfinite(self.gap_rel), "finite and >= 0"),
             ("max_missing_beams", isinstance(self.max_missing_beams, int) and self.max_missing_beams >= 0,
              "integer >= 0"),
+            ("point_max_from", self.point_max_from is None
+             or (isinstance(self.point_max_from, int) and self.point_max_from >= 2), "None or integer >= 2"),
+            ("restart", isinstance(self.restart, bool), "True or False"),
         ]
         for name, ok, valid in checks:
             if not ok:
@@ -207,34 +238,60 @@ def track_lines(local: np.ndarray, start: int, end: int, cfg: TrackingConfig,
 
     Returns:
         Spans of consecutive points that the tracker assigns to one line (not yet
-        filtered by min_points/min_length).
+        filtered by min_points/min_length). With ``cfg.restart`` a point dropped as
+        the start of a line that could not reach ``min_points`` is a span of one point.
     """
     if prefix is None:
         prefix = _prefix(local)
     spans = []
     s = start
-    pm = cfg.point_max
     while s < end:
         if end - s < 2:
             spans.append((s, end))
             break
-        i = np.arange(s + 1, end)            # index of the new point
-        sums = prefix[i + 1] - prefix[s]     # sums over points s..i
-        n = (i - s + 1).astype(float)
-        a, b, c, eps, deg = lecture_fit_from_sums(n, sums[:, 0], sums[:, 1], sums[:, 2], sums[:, 3], sums[:, 4])
-        exceed = deg | (eps > cfg.eps_max)
-        if pm is not None and i.size > 1:
-            # distance of point i from the line through points s..i-1 (needs >= 2 of them)
-            ap, bp, cp, dg = a[:-1], b[:-1], c[:-1], deg[:-1]
-            px, py = local[i[1:], 0], local[i[1:], 1]
-            with np.errstate(invalid="ignore", divide="ignore"):
-                dist = np.abs(ap * px + bp * py - cp) / np.sqrt(ap * ap + bp * bp)
-            exceed[1:] |= ~dg & (dist > pm)
-        hit = np.flatnonzero(exceed)
-        e = int(i[hit[0]]) if hit.size else end
+        e = _line_end(local, prefix, s, end, cfg)
+        if cfg.restart and e - s < cfg.min_points and e < end:
+            spans.append((s, s + 1))      # s cannot start a line: drop it, try again from s + 1
+            s += 1
+            continue
         spans.append((s, e))
         s = e
     return spans
+
+
+def _line_end(local: np.ndarray, prefix: np.ndarray, s: int, end: int, cfg: TrackingConfig) -> int:
+    """First point (index) that closes the line starting at s, or ``end``.
+
+    Looks at a window of new points first and widens it only if the line is still
+    open at its end, so a short line costs O(its length), not O(run length).
+    """
+    pm = cfg.point_max
+    k_from = max(2, cfg.point_max_start)
+    lo = s + 1
+    width = max(32, 4 * cfg.min_points)
+    while True:
+        hi = min(end, lo + width)
+        # fits through points s..j for j = lo - 1 .. hi - 1: element k + 1 is the line with
+        # the new point i = lo + k, element k the line through the points before it
+        j = np.arange(lo - 1, hi)
+        sums = prefix[j + 1] - prefix[s]
+        n = (j - s + 1).astype(float)
+        a, b, c, eps, deg = lecture_fit_from_sums(n, sums[:, 0], sums[:, 1], sums[:, 2], sums[:, 3], sums[:, 4])
+        i = j[1:]
+        exceed = deg[1:] | (eps[1:] > cfg.eps_max)
+        if pm is not None:
+            # distance of point i from the line through points s..i-1, once those are
+            # at least point_max_from (>= 2) points
+            ap, bp, cp, dg = a[:-1], b[:-1], c[:-1], deg[:-1]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                dist = np.abs(ap * local[i, 0] + bp * local[i, 1] - cp) / np.sqrt(ap * ap + bp * bp)
+            exceed |= ~dg & (dist > pm) & (i - s >= k_from)
+        hit = np.flatnonzero(exceed)
+        if hit.size:
+            return int(i[hit[0]])
+        if hi >= end:
+            return end
+        lo, width = hi, 4 * width
 
 
 def _prefix(local: np.ndarray) -> np.ndarray:
