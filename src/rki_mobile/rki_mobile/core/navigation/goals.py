@@ -574,6 +574,17 @@ class GoalManager:
             self._fail(now, f"way blocked after {self._replans} replans on floor {leg.floor}")
             return
         self._replans += 1
+        passed = self._passed_waypoints(leg, progress)
+        if passed:   # the new path starts here: doors already passed are not driven through again
+            leg = dataclasses.replace(leg, waypoints=leg.waypoints[passed:])
+            self.legs[self.leg] = leg
+        if len(pts):
+            # points near a waypoint still to come (a door, its approach points, the goal) stay out of the
+            # box: the obstacle is beside the way there, and a box over the waypoint would block the goal
+            keep = self.plan_radius + self.config.obstacle_pad + 0.05
+            d = np.min(np.hypot(pts[:, None, 0] - leg.waypoints[None, :, 0],
+                                pts[:, None, 1] - leg.waypoints[None, :, 1]), axis=1)
+            pts = pts[d > keep]
         if len(pts):
             pad = self.config.obstacle_pad
             lo, hi = pts.min(axis=0) - pad, pts.max(axis=0) + pad
@@ -585,9 +596,6 @@ class GoalManager:
             self.temporary.setdefault(leg.floor, []).append(box)
         self._event(now, f"replan {self._replans} around the blocking obstacle "
                          f"({len(pts)} points) on floor {leg.floor}")
-        passed = self._passed_waypoints(leg, progress)
-        if passed:   # the new path starts here: doors already passed are not driven through again
-            self.legs[self.leg] = dataclasses.replace(leg, waypoints=leg.waypoints[passed:])
         try:
             self._start_leg(now)
         except RkiError as exc:
