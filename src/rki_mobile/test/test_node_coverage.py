@@ -182,6 +182,7 @@ def test_direct_drive_turns_drives_and_stops_for_an_unmapped_obstacle(rclpy_cont
 
     def put(x, y, yaw):
         msg = PoseWithCovarianceStamped()
+        msg.header.stamp = node.get_clock().now().to_msg()   # a fresh pose: an old one stops the robot
         msg.pose.pose = pose_xy_yaw(x, y, yaw)
         pose_pub.publish(msg)
         assert spin_until([node, probe], lambda: node.pose is not None and node.pose[:2] == (x, y), 2.0)

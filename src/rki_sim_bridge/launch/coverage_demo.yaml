@@ -27,6 +27,7 @@ nodes:
       drive: false
       direct_drive: true
       waypoint_margin: 0.05
+      use_sim_time: true   # its 20 Hz drive loop runs in simulated time, at any speed factor
   - name: recorder
     executable: bag_recorder_node
     parameters:

@@ -26,7 +26,6 @@ stop, it judges the scans as they come.
 from __future__ import annotations
 
 import math
-import time
 
 import numpy as np
 from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
@@ -68,9 +67,10 @@ PARAMS = [
           read_only=False),
     Param("drive", True, "Also publish the planned path on 'plan' so that navigator_node drives it.",
           read_only=True),
-    Param("direct_drive", False, "Drive the path itself on cmd_vel (turn on the spot, then straight, as the "
-          "lecture's grid robot), stopping for obstacles the map does not explain; for coverage close along walls, "
-          "where the navigator's zones would stop the robot. Use with drive false.", read_only=True),
+    Param("direct_drive", False, "Drive the path itself on cmd_vel at 20 Hz of the node's clock (turn on the spot, "
+          "then straight, as the lecture's grid robot), stopping for obstacles the map does not explain and without "
+          "a pose younger than 0.5 s; for coverage close along walls, where the navigator's zones would stop the "
+          "robot. Use with drive false (and use_sim_time with a simulator).", read_only=True),
     Param("v_max", 0.4, "direct_drive: cruise speed [m/s].", 0.01, 2.0, read_only=True),
     Param("omega_max", 1.2, "direct_drive: largest turn rate [rad/s].", 0.01, 10.0, read_only=True),
     Param("stop_distance", 0.08, "direct_drive: an unexplained obstacle nearer than this to the footprint ahead "
@@ -240,7 +240,7 @@ class CoverageNode(Node):
             self.get_logger().warning(f"pose refused: not finite ({x}, {y}, {yaw})", throttle_duration_sec=2.0)
             return
         self.pose = (x, y, yaw)
-        self.t_pose = time.monotonic()
+        self.t_pose = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         self.history.add(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, x, y, yaw)
         run = self.run
         if run is None or run["state"] != CoverageProgress.STATE_RUNNING:
@@ -363,7 +363,8 @@ class CoverageNode(Node):
         if run is None or run["state"] != CoverageProgress.STATE_RUNNING or self.pose is None:
             self.cmd_pub.publish(cmd)
             return
-        if self.t_pose is None or time.monotonic() - self.t_pose > 0.5:
+        now = self.get_clock().now().nanoseconds * 1e-9   # sim time with use_sim_time, like the stamps
+        if self.t_pose is None or now - self.t_pose > 0.5:
             self.get_logger().warning("direct drive: no fresh pose; stopped", throttle_duration_sec=2.0)
             self.cmd_pub.publish(cmd)
             return
