@@ -113,3 +113,35 @@ def test_uncertain_pose_is_not_integrated(rclpy_context, spin_until):
     scan_pub.publish(corridor_scan(2.0, 1.02, 0.005, np.random.default_rng(1)))
     assert spin_until([node, probe], lambda: node.counts["uncertain"] == 1, 2.0)
     assert node.counts["integrated"] == 0 and not node.maps
+
+
+def test_line_topology_finds_the_door_between_two_rooms(rclpy_context, spin_until):
+    """Two collinear wall lines with a 0.9 m gap between the regions of world_map become a door edge."""
+    from geometry_msgs.msg import Point
+    from rki_msgs.msg import MapPolygon, PolygonMap, TopoEdge, TopoGraph
+
+    from rki_mobile.core.lines import LineMap as CoreLineMap, LineSegment, MatchConfig
+
+    def rect(x0, y0, x1, y1):
+        return [Point(x=float(x), y=float(y)) for x, y in ((x0, y0), (x1, y0), (x1, y1), (x0, y1))]
+    node = LineMapNode(context=rclpy_context)
+    probe = Node("probe", context=rclpy_context)
+    graphs: list[TopoGraph] = []
+    probe.create_subscription(TopoGraph, "line_topology", graphs.append, GRAPH_QOS)
+    wm = PolygonMap(polygons=[
+        MapPolygon(name="RoomS", kind=MapPolygon.KIND_REGION, region_type="room", floor=0, vertices=rect(0, 0, 10, 2)),
+        MapPolygon(name="RoomN", kind=MapPolygon.KIND_REGION, region_type="room", floor=0, vertices=rect(0, 2, 10, 4))])
+    probe.create_publisher(PolygonMap, "world_map", GRAPH_QOS).publish(wm)
+    assert spin_until([node, probe], lambda: node.building is not None, 5.0)
+    lmap = CoreLineMap(MatchConfig())
+    for _ in range(3):   # seen three times each
+        lmap.add(LineSegment(0.0, 2.0, 4.0, 2.0, 50, 0.005))
+        lmap.add(LineSegment(4.9, 2.0, 10.0, 2.0, 60, 0.005))
+    node.maps[0] = lmap
+    node._publish_topology()
+    assert spin_until([node, probe], lambda: bool(graphs), 5.0)
+    g = graphs[-1]
+    assert {n.name for n in g.nodes} == {"RoomS", "RoomN"}
+    doors = [e for e in g.edges if e.type == TopoEdge.TYPE_DOOR]
+    assert len(doors) == 1 and {doors[0].from_node, doors[0].to_node} == {"RoomS", "RoomN"}
+    assert doors[0].via.x == pytest.approx(4.45, abs=0.05) and doors[0].width == pytest.approx(0.9, abs=0.05)

@@ -13,6 +13,14 @@ construction with the feet B, B' and the midpoints C, C'; otherwise it is
 added. Lines carry their observation count; ``line_map`` (transient local)
 and the RViz/Foxglove markers on ``line_map_markers`` hold the lines seen at
 least ``min_observations`` times. The core is ``rki_mobile.core.lines``.
+
+The topological world model from the line map (lecture 2.3): with the
+building description of ``world_map`` (its named regions; elevator regions on
+different floors that overlap in plan are one elevator), the doors are the
+gaps of door width between collinear wall lines of W; every
+``topology_period`` seconds the regions and the doors, passages and
+elevators between them found so far are published on ``line_topology``
+(rki_msgs/TopoGraph, transient local).
 """
 from __future__ import annotations
 
@@ -22,16 +30,18 @@ import numpy as np
 from geometry_msgs.msg import Point, PoseWithCovarianceStamped
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from rki_msgs.msg import LineMap as LineMapMsg, LineSegment as LineSegmentMsg, LineSegmentArray
+from rki_msgs.msg import (LineMap as LineMapMsg, LineSegment as LineSegmentMsg, LineSegmentArray, MapPolygon,
+                          PolygonMap, TopoGraph)
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32
 from visualization_msgs.msg import Marker, MarkerArray
 
-from rki_mobile.conversions import yaw_of
+from rki_mobile.conversions import map_to_msg, yaw_of
 from rki_mobile.core.errors import RkiError
 from rki_mobile.core.geometry2d import Pose2D
-from rki_mobile.core.lines import (LineMap, LineSegment, MatchConfig, SplitMergeConfig, TrackingConfig,
-                                   extract_lines_split_merge, extract_lines_tracking, scan_to_points)
+from rki_mobile.core.lines import (BuildingDesc, ElevatorDesc, LineMap, LineSegment, MatchConfig, RegionDesc,
+                                   SplitMergeConfig, TrackingConfig, extract_lines_split_merge,
+                                   extract_lines_tracking, scan_to_points, topology_from_lines)
 from rki_mobile.nodes.fusion_node import LATCHED
 from rki_mobile.pose_history import PoseHistory
 from rki_mobile.nodes.topology_node import GRAPH_QOS
@@ -64,6 +74,10 @@ PARAMS = [
     Param("scan_stride", 1, "Integrate every n-th scan [1].", 1, 1000, read_only=True),
     Param("publish_rate", 1.0, "Rate of line_map and line_map_markers [Hz].", 0.01, 100.0, read_only=True),
     Param("map_frame", "map", "Frame of the line map.", read_only=True),
+    Param("topology_period", 5.0, "Period of the topological map from the line map on line_topology [s]; 0: "
+          "none.", 0.0, 3600.0, read_only=True),
+    Param("elevator_delay", 8.0, "Travel time of an elevator for the edge costs of line_topology [s].", 0.0,
+          3600.0, read_only=True),
 ]
 HISTORY = 400  # poses kept for the interpolation (about 8 s at 50 Hz)
 
@@ -109,6 +123,12 @@ class LineMapNode(Node):
         self.create_subscription(PoseWithCovarianceStamped, "pose", self._on_pose, 50)
         self.create_subscription(Int32, "floor", self._on_floor, LATCHED)
         self.create_timer(1.0 / p["publish_rate"], self._publish_map)
+        self.building: BuildingDesc | None = None
+        self.doors_found = -1
+        if p["topology_period"] > 0:
+            self.topo_pub = self.create_publisher(TopoGraph, "line_topology", GRAPH_QOS)
+            self.create_subscription(PolygonMap, "world_map", self._on_world_map, GRAPH_QOS)
+            self.create_timer(p["topology_period"], self._publish_topology)
         self.create_timer(10.0, self._log_counts)
 
     # ------------------------------------------------------------------ inputs
@@ -179,6 +199,47 @@ class LineMapNode(Node):
         self.counts["lines"] += len(lines.world)
         self.scans[self.floor] = self.scans.get(self.floor, 0) + 1
         self.last_stamp = msg.header.stamp
+
+    def _on_world_map(self, msg: PolygonMap) -> None:
+        """The building description: named regions and the elevators (overlapping elevator regions)."""
+        regions = []
+        for q in msg.polygons:
+            if q.kind != MapPolygon.KIND_REGION or not q.name or len(q.vertices) < 3:
+                continue
+            kind = q.region_type if q.region_type in ("room", "corridor", "elevator") else "room"
+            regions.append(RegionDesc(q.name, kind, int(q.floor), tuple((v.x, v.y) for v in q.vertices)))
+        cabins = [r for r in regions if r.kind == "elevator"]
+        groups: list[list[RegionDesc]] = []
+        for c in cabins:
+            cx, cy = c.centre
+            for g in groups:
+                if all(o.floor != c.floor for o in g) and g[0].contains(cx, cy):
+                    g.append(c)
+                    break
+            else:
+                groups.append([c])
+        elevators = tuple(ElevatorDesc("elevator_" + "_".join(r.name for r in g), tuple(r.name for r in g),
+                                       self.params["elevator_delay"]) for g in groups if len(g) > 1)
+        self.building = BuildingDesc(tuple(regions), elevators)
+
+    def _publish_topology(self) -> None:
+        lmap = self.maps.get(self.floor)
+        if self.building is None or lmap is None:
+            return
+        try:
+            topo, gaps = topology_from_lines(lmap.segments(self.params["min_observations"]), self.building,
+                                             self.floor)
+        except RkiError as exc:
+            self.get_logger().warning(f"line_topology: {exc}", throttle_duration_sec=30.0)
+            return
+        msg = map_to_msg(topo, self.params["map_frame"])
+        msg.header.stamp = self.get_clock().now().to_msg()
+        self.topo_pub.publish(msg)
+        doors = sum(1 for e in topo.edges if e.type == "door")
+        if doors != self.doors_found:
+            self.doors_found = doors
+            self.get_logger().info(f"line_topology, floor {self.floor}: {len(topo.nodes)} nodes, {doors} doors, "
+                                   f"{len(topo.edges) - doors} other edges from {len(lmap)} lines")
 
     # ------------------------------------------------------------------ output
     def _publish_map(self) -> None:
