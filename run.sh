@@ -25,7 +25,7 @@ commands:
                    Henrich & Graf coverage of the furnished office of the coverage world,
                    driven by the navigator; the unmapped chair is found in the scans and
                    the rest replanned; prints cells driven and the swept share of the free
-                   area; bag and PNG in build/demo/coverage_<time>/ (2x real time)
+                   area; bag and PNG in build/demo/coverage_<time>/ (3x real time, about 4.5 min)
   replay [BAG]     plays a golden bag (mobile_tour, arm; default both) or a bag directory recorded
                    like one into the nodes and the cores and compares their outputs with the
                    recorded ones, as the replay tests do

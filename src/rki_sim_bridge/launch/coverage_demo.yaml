@@ -12,7 +12,7 @@ nodes:
     executable: mobile_sim_node
     parameters:
       world: coverage_world
-      speed_factor: 2.0
+      speed_factor: 3.0
   - name: odometry
     executable: odometry_node
   - name: fusion
