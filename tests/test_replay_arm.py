@@ -22,7 +22,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory
 
-from replay import BAGS, bag_dir, read
+from replay import bag_dir, read
 
 from rki_manipulator.conversions import trajectory_from_msg
 from rki_manipulator.core.control import make_controller

@@ -20,7 +20,7 @@ doors found against the true doors (precision and recall).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
