@@ -21,7 +21,9 @@ commands:
   arm              the KR-160-class arm on the lecture-style Cartesian path under each of
                    the five control structures (one run each, recorded); prints the
                    deviation table, writes bags and tool_deviation.png to build/demo/arm_<time>/
-  coverage [--region NAME] [--method boustrophedon] [--real-time]
+  coverage [--method boustrophedon] [--real-time] [--region NAME LAUNCH ARGS]
+                   (another region than the Office needs a start in it, e.g. --region Storeroom
+                   --set "mobile_sim.start_pose=[11,1.2,1.57]" --set "fusion.initial_pose=[11,1.2,1.57]")
                    Henrich & Graf coverage of the furnished office of the coverage world,
                    driven by the navigator; the unmapped chair is found in the scans and
                    the rest replanned; prints cells driven and the swept share of the free
@@ -55,6 +57,17 @@ source scripts/env.sh
 # ROS_DOMAIN_ID is set; single nodes and launch files default to 42 so that they find each other.
 user_domain="${ROS_DOMAIN_ID:-}"
 export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-42}"
+# mobile_run LAUNCH SUPERVISOR OUT [LAUNCH ARGS]: run a recorded mobile demo set, plot its bag, exit with its code.
+mobile_run() {
+  local launch="$1" supervisor="$2" out="$3"; shift 3
+  local rc=0
+  rki_launch "$launch" --set "recorder.output=$out/bag" --set "$supervisor.summary_file=$out/summary.json" "$@" || rc=$?
+  if [[ -f "$out/bag/metadata.yaml" ]]; then
+    rki_bag_plot "$out/bag" --out "$out" 2>/dev/null | sed 's/^/run.sh: /' || echo "run.sh: plotting the bag failed" >&2
+  fi
+  echo "run.sh: bag $out/bag, summary $out/summary.json, picture $out/mobile_summary.png"
+  exit $rc
+}
 own_domain() {
   if [[ -z "$user_domain" ]]; then export ROS_DOMAIN_ID=$((100 + RANDOM % 100)); fi
   echo "run.sh: ROS domain $ROS_DOMAIN_ID (set ROS_DOMAIN_ID to choose it, e.g. to watch with your own tools)"
@@ -87,16 +100,7 @@ open(sys.argv[1], "w").write(yaml.safe_dump(spec, sort_keys=False))
 PY
       echo "run.sh: live view: open Foxglove and connect to ws://localhost:8765 (display frame: map)"
     fi
-    set +e
-    rki_launch "$launch" --set "recorder.output=$out/bag" \
-      --set "mobile_demo.summary_file=$out/summary.json" ${extra[@]+"${extra[@]}"}
-    rc=$?
-    set -e
-    if [[ -f "$out/bag/metadata.yaml" ]]; then
-      rki_bag_plot "$out/bag" --out "$out" 2>/dev/null | sed 's/^/run.sh: /' || echo "run.sh: plotting the bag failed" >&2
-    fi
-    echo "run.sh: bag $out/bag, summary $out/summary.json, picture $out/mobile_summary.png"
-    exit $rc ;;
+    mobile_run "$launch" mobile_demo "$out" ${extra[@]+"${extra[@]}"} ;;
   arm)
     shift
     own_domain
@@ -128,16 +132,7 @@ PY
     out="build/demo/coverage_$(date +%Y%m%d-%H%M%S)"
     mkdir -p "$out"
     echo "run.sh: coverage demo, output in $out/"
-    set +e
-    rki_launch src/rki_sim_bridge/launch/coverage_demo.yaml --set "recorder.output=$out/bag" \
-      --set "coverage_demo.summary_file=$out/summary.json" ${extra[@]+"${extra[@]}"}
-    rc=$?
-    set -e
-    if [[ -f "$out/bag/metadata.yaml" ]]; then
-      rki_bag_plot "$out/bag" --out "$out" 2>/dev/null | sed 's/^/run.sh: /' || echo "run.sh: plotting the bag failed" >&2
-    fi
-    echo "run.sh: bag $out/bag, summary $out/summary.json, picture $out/mobile_summary.png"
-    exit $rc ;;
+    mobile_run src/rki_sim_bridge/launch/coverage_demo.yaml coverage_demo "$out" ${extra[@]+"${extra[@]}"} ;;
   replay)
     shift
     if [[ $# -eq 0 ]]; then exec python -m pytest tests/test_replay_mobile_tour.py tests/test_replay_arm.py -v; fi
