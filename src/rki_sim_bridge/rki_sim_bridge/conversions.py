@@ -149,3 +149,31 @@ def world_to_polygon_map(world: World, frame_id: str) -> PolygonMap:
                          open=True)
                  for d in world.doors]
     return msg
+
+
+def world_markers(world: World, floor: int, frame_id: str) -> "MarkerArray":
+    """One floor of the world for RViz/Foxglove: walls dark grey, mapped obstacles grey, unmapped ones red.
+
+    Each kind is one LINE_LIST marker (namespace ``world``); a DELETEALL marker first clears another floor's.
+    """
+    from visualization_msgs.msg import Marker, MarkerArray
+
+    def outline(vertices, closed: bool) -> list[Point]:
+        pts = [Point(x=float(x), y=float(y)) for x, y in vertices]
+        ring = pts + pts[:1] if closed and len(pts) > 2 else pts
+        return [q for a, b in zip(ring, ring[1:]) for q in (a, b)]
+
+    walls = [q for w in world.walls if w.floor == floor for q in outline(w.points, w.closed)]
+    mapped = [q for o in world.obstacles if o.floor == floor for q in outline(o.polygon, True)]
+    unmapped = [q for o in world.unmapped_obstacles if o.floor == floor for q in outline(o.polygon, True)]
+    out = [Marker(ns="world", id=0, action=Marker.DELETEALL)]
+    for k, (pts, rgb, width) in enumerate(((walls, (0.35, 0.35, 0.35), 0.06), (mapped, (0.6, 0.6, 0.6), 0.04),
+                                           (unmapped, (0.9, 0.15, 0.15), 0.04)), start=1):
+        m = Marker(ns="world", id=k, type=Marker.LINE_LIST, action=Marker.ADD, points=pts)
+        m.header.frame_id = frame_id
+        m.pose.orientation.w = 1.0
+        m.scale.x = width
+        m.color.r, m.color.g, m.color.b, m.color.a = rgb[0], rgb[1], rgb[2], 1.0
+        out.append(m)
+    out[0].header.frame_id = frame_id
+    return MarkerArray(markers=out)

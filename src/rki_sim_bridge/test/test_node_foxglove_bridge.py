@@ -313,3 +313,34 @@ def test_entry_point_exits_2_with_a_message_when_the_port_is_in_use(ros_domain):
                                "--ros-args", "-p", f"port:={port}"], capture_output=True, text=True, timeout=60)
     assert proc.returncode == 2, proc.stderr
     assert f"port {port} on 127.0.0.1 is in use" in proc.stderr
+
+
+def test_pose_is_offered_as_frame_transforms(rclpy_context, spin_until):
+    """A fused pose becomes the Foxglove transforms map -> base_link -> laser (no /tf in this workspace)."""
+    from geometry_msgs.msg import PoseWithCovarianceStamped
+
+    src = Node("probe", context=rclpy_context)
+    pub = src.create_publisher(PoseWithCovarianceStamped, "pose", 10)
+    fox = bridge(rclpy_context, topics=["/nothing"])
+    client = FoxgloveClient(fox.port)
+    try:
+        msg = PoseWithCovarianceStamped()
+        msg.header.stamp.sec = 3
+        msg.pose.pose.position.x, msg.pose.pose.position.y = 1.5, -2.0
+        msg.pose.pose.orientation.w = 1.0
+        assert spin_until([src, fox], lambda: pub.get_subscription_count() > 0, 5.0)
+        pub.publish(msg)
+        assert spin_until([src, fox], lambda: "/foxglove/frame_transforms" in client.channels(), 5.0)
+        ch = client.channels()["/foxglove/frame_transforms"]
+        assert ch["schemaName"] == "foxglove.FrameTransforms"
+        client.subscribe(7, ch["id"])
+        for i in range(20):   # new stamps: the node offers at most 20 transforms per second of pose time
+            msg.header.stamp.sec = 4 + i
+            pub.publish(msg)
+            if spin_until([src, fox], lambda: bool(client.received(7)), 0.3):
+                break
+        assert client.received(7), "no transforms after subscribing"
+    finally:
+        client.close()
+        fox.destroy_node()
+        src.destroy_node()

@@ -23,6 +23,7 @@ older ``foxglove.websocket.v1``), which current Foxglove versions offer.
 """
 from __future__ import annotations
 
+import math
 import re
 import threading
 import time
@@ -49,6 +50,14 @@ PARAMS = [
           "offers every topic that appears, except those matching 'exclude'.", read_only=True),
     Param("exclude", "^/(rosout|parameter_events)$", "Regular expression of topic names not to offer when "
           "offering all topics; '' excludes nothing. An invalid expression stops start-up.", read_only=True),
+    Param("tf_pose", "pose", "Pose topic (geometry_msgs/PoseWithCovarianceStamped) whose poses are offered as "
+          "Foxglove frame transforms map_frame -> base_frame on /foxglove/frame_transforms, with base_frame -> "
+          "laser_frame (laser_mount); this workspace has no /tf (no tf2_msgs wheel), and without transforms "
+          "Foxglove's 3D panel cannot place the scans. '' offers none.", read_only=True),
+    Param("map_frame", "map", "Parent frame of the robot pose transform.", read_only=True),
+    Param("base_frame", "base_link", "Robot body frame.", read_only=True),
+    Param("laser_frame", "laser", "Laser frame (the scans' frame_id).", read_only=True),
+    Param("laser_mount", [0.0, 0.0, 0.0], "Laser position and yaw in base_frame [m, m, rad].", read_only=True),
     Param("discovery_period", 0.5, "Period of looking for new and vanished topics [s, wall time].", 0.05, 60.0,
           read_only=True),
 ]
@@ -115,7 +124,39 @@ class FoxgloveBridgeNode(Node):
         # Wall-clock timer: discovery must go on while a simulation's /clock stands still or is missing.
         self._timer = self.create_timer(p["discovery_period"], self.discover,
                                         clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self._tf_channel = None   # created with the first pose of tf_pose
+        if p["tf_pose"]:
+            if len(p["laser_mount"]) != 3:
+                raise ValueError("laser_mount needs x, y, yaw")
+            from geometry_msgs.msg import PoseWithCovarianceStamped
+            self._tf_last = -1.0
+            self.create_subscription(PoseWithCovarianceStamped, p["tf_pose"], self._on_tf_pose, 10)
         self.discover()
+
+    def _on_tf_pose(self, msg) -> None:
+        """Offer the robot pose as frame transforms (at most 20 per second of the pose stamps)."""
+        from foxglove.messages import FrameTransform, FrameTransforms, Quaternion, Timestamp, Vector3
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if 0.0 <= t - self._tf_last < 0.05:
+            return
+        self._tf_last = t
+        p, q = msg.pose.pose.position, msg.pose.pose.orientation
+        vals = (p.x, p.y, p.z, q.x, q.y, q.z, q.w)
+        if not all(math.isfinite(v) for v in vals):
+            return
+        stamp = Timestamp(msg.header.stamp.sec, msg.header.stamp.nanosec)
+        mx, my, myaw = self.params["laser_mount"]
+        robot = FrameTransform(timestamp=stamp, parent_frame_id=self.params["map_frame"],
+                               child_frame_id=self.params["base_frame"], translation=Vector3(x=p.x, y=p.y, z=p.z),
+                               rotation=Quaternion(x=q.x, y=q.y, z=q.z, w=q.w))
+        laser = FrameTransform(timestamp=stamp, parent_frame_id=self.params["base_frame"],
+                               child_frame_id=self.params["laser_frame"], translation=Vector3(x=mx, y=my, z=0.0),
+                               rotation=Quaternion(x=0.0, y=0.0, z=math.sin(myaw / 2), w=math.cos(myaw / 2)))
+        ns = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
+        if self._tf_channel is None:   # advertised with the first pose, not before
+            from foxglove.channels import FrameTransformsChannel
+            self._tf_channel = FrameTransformsChannel("/foxglove/frame_transforms", context=self._fox)
+        self._tf_channel.log(FrameTransforms(transforms=[robot, laser]), log_time=ns if ns > 0 else None)
 
     def _start_server(self, host: str, port: int):
         try:

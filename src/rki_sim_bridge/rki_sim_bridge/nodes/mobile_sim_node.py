@@ -20,6 +20,7 @@ from rclpy._rclpy_pybind11 import RCLError
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rki_msgs.msg import BumperState, LandmarkArray, PolygonMap, RangeRing
+from visualization_msgs.msg import MarkerArray
 from rki_msgs.srv import CallElevator
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState, LaserScan
@@ -101,6 +102,7 @@ class MobileSimNode(Node):
         }
         self.map_pub = self.create_publisher(PolygonMap, "world_map", LATCHED)
         self.floor_pub = self.create_publisher(Int32, "floor", LATCHED)
+        self.markers_pub = self.create_publisher(MarkerArray, "world_map_markers", LATCHED)
         self.region_pub = self.create_publisher(String, "region", LATCHED)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if p["publish_clock"] else None
         self.create_subscription(Twist, "cmd_vel", self._on_cmd_vel, COMMAND)
@@ -189,6 +191,7 @@ class MobileSimNode(Node):
         if floor != self._floor:
             self._floor = floor
             self.floor_pub.publish(Int32(data=int(floor)))
+            self.markers_pub.publish(conv.world_markers(self.world, int(floor), self.params["map_frame"]))
             self.get_logger().info(f"robot on floor {floor}")
         region = self.world.region_at(floor, self.sim.pose.x, self.sim.pose.y)
         name = region.name if region is not None else ""
