@@ -7,9 +7,12 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from geometry_msgs.msg import Point, Pose
-from rki_msgs.msg import SemanticFact, TopoEdge as TopoEdgeMsg, TopoGraph, TopoNode as TopoNodeMsg
+from rki_msgs.msg import (MapPolygon, PolygonMap, SemanticFact, TopoEdge as TopoEdgeMsg, TopoGraph,
+                          TopoNode as TopoNodeMsg)
 
+from rki_mobile.core.planning.polygon_map import points_in_polygon
 from rki_mobile.core.topology import Fact, TopoEdge, TopologicalMap, TopoNode
 
 _NODE_KIND = {"room": TopoNodeMsg.KIND_ROOM, "corridor": TopoNodeMsg.KIND_CORRIDOR,
@@ -84,3 +87,25 @@ def map_from_msg(msg: TopoGraph) -> TopologicalMap:
         topo.facts.append(Fact(f.subject, f.relation, f.object,
                                (f.pose.position.x, f.pose.position.y, yaw_of(f.pose)) if f.has_pose else None))
     return topo
+
+
+def polygon_segments(poly: MapPolygon) -> list[tuple[float, float, float, float]]:
+    """The segments (x0, y0, x1, y1) of a polygon or polyline of rki_msgs/PolygonMap, zero-length ones dropped."""
+    pts = [(v.x, v.y) for v in poly.vertices]
+    if poly.closed and len(pts) > 2:
+        pts = pts + pts[:1]
+    return [(a[0], a[1], b[0], b[1]) for a, b in zip(pts, pts[1:]) if a != b]
+
+
+def regions_from_polygon_msg(msg: PolygonMap) -> list[tuple[str, int, np.ndarray]]:
+    """(name, floor, polygon (K, 2)) of every named region of the world map."""
+    return [(p.name, int(p.floor), np.array([(v.x, v.y) for v in p.vertices], dtype=float))
+            for p in msg.polygons if p.kind == MapPolygon.KIND_REGION and p.name and len(p.vertices) >= 3]
+
+
+def region_at(regions, floor: int, x: float, y: float, names=None) -> str | None:
+    """The first region of ``regions_from_polygon_msg`` on ``floor`` containing (x, y) (only among ``names``)."""
+    for name, f, poly in regions:
+        if f == floor and (names is None or name in names) and points_in_polygon(np.array([[x, y]]), poly)[0]:
+            return name
+    return None

@@ -37,7 +37,7 @@ from rki_msgs.srv import PlanCoverage
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32
 
-from rki_mobile.conversions import pose_xy_yaw, yaw_of
+from rki_mobile.conversions import polygon_segments, pose_xy_yaw, regions_from_polygon_msg, yaw_of
 from rki_mobile.core.coverage import boustrophedon, henrich_graf
 from rki_mobile.core.coverage.grid import (BLOCKED, FREE, CoverageGrid, EmptyRegion, RegionTooSmall,
                                            StartCellBlocked, build_grid, reachable)
@@ -47,7 +47,6 @@ from rki_mobile.core.coverage.metrics import evaluate
 from rki_mobile.core.errors import InvalidInput, RkiError
 from rki_mobile.core.planning import PolygonMap
 from rki_mobile.nodes.fusion_node import LATCHED
-from rki_mobile.nodes.navigator_node import regions_from_polygon_msg
 from rki_mobile.nodes.topology_node import GRAPH_QOS
 from rki_mobile.pose_history import PoseHistory
 from rki_mobile.ros_params import Param, declare_all
@@ -221,9 +220,7 @@ class CoverageNode(Node):
                 return
             walls, obstacles = geometry.setdefault(int(poly.floor), ([], []))
             if poly.kind == MapPolygon.KIND_WALL:
-                if poly.closed and len(pts) > 2:
-                    pts = pts + pts[:1]
-                walls.extend((a[0], a[1], b[0], b[1]) for a, b in zip(pts, pts[1:]) if a != b)
+                walls.extend(polygon_segments(poly))
             elif poly.kind == MapPolygon.KIND_OBSTACLE and len(pts) >= 3:
                 obstacles.append(pts)
         self.geometry = geometry

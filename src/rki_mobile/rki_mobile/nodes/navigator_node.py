@@ -30,13 +30,13 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from rki_msgs.msg import (AvoidanceState as AvoidanceStateMsg, BumperState, MapPolygon, NavigationStatus,
+from rki_msgs.msg import (AvoidanceState as AvoidanceStateMsg, BumperState, NavigationStatus,
                           PolygonMap, RangeRing, TopoGraph)
 from rki_msgs.srv import CallElevator, NavigateTo
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32, String
 
-from rki_mobile.conversions import map_from_msg, pose_xy_yaw, yaw_of
+from rki_mobile.conversions import map_from_msg, pose_xy_yaw, region_at, regions_from_polygon_msg, yaw_of
 from rki_mobile.core.errors import RkiError, UnknownName
 from rki_mobile.core.geometry2d import Pose2D
 from rki_mobile.core.navigation import (ElevatorCall, GoalConfig, GoalManager, GoalPose, GoalState, MapFilter,
@@ -97,21 +97,6 @@ QUIET_MODES = (Mode.FOLLOW, Mode.BLEND, Mode.AVOID)
 GOAL_STATES = {GoalState.IDLE: NavigationStatus.STATE_IDLE, GoalState.DRIVING: NavigationStatus.STATE_DRIVING,
                GoalState.SETTLING: NavigationStatus.STATE_ELEVATOR, GoalState.RIDING: NavigationStatus.STATE_ELEVATOR,
                GoalState.REACHED: NavigationStatus.STATE_REACHED, GoalState.FAILED: NavigationStatus.STATE_FAILED}
-
-
-def regions_from_polygon_msg(msg: PolygonMap) -> list[tuple[str, int, np.ndarray]]:
-    """(name, floor, polygon (K, 2)) of every named region of the world map."""
-    return [(p.name, int(p.floor), np.array([(v.x, v.y) for v in p.vertices], dtype=float))
-            for p in msg.polygons if p.kind == MapPolygon.KIND_REGION and p.name and len(p.vertices) >= 3]
-
-
-def point_in_polygon(x: float, y: float, poly: np.ndarray) -> bool:
-    """Even-odd rule; points on the boundary count as inside of one of the two neighbours."""
-    a, b = poly, np.roll(poly, -1, axis=0)
-    cross = (a[:, 1] > y) != (b[:, 1] > y)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        xs = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-    return bool(np.count_nonzero(cross & (x < xs)) % 2)
 
 
 class NavigatorNode(Node):
@@ -215,10 +200,10 @@ class NavigatorNode(Node):
     # ------------------------------------------------------------------ goals
     def _locate(self, floor: int, x: float, y: float) -> str | None:
         """The topological node containing (x, y): the world map's region there, else the nearest node."""
-        for name, f, poly in self.regions:
-            if f == floor and self.topo is not None and name in self.topo.nodes and point_in_polygon(x, y, poly):
-                return name
-        best, name = math.inf, None
+        name = region_at(self.regions, floor, x, y, self.topo.nodes if self.topo is not None else ())
+        if name is not None:
+            return name
+        best = math.inf
         for n in (self.topo.nodes.values() if self.topo is not None else ()):
             if n.floor == floor and math.hypot(n.x - x, n.y - y) < best:
                 best, name = math.hypot(n.x - x, n.y - y), n.name

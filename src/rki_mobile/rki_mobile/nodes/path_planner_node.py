@@ -22,7 +22,7 @@ from rclpy.node import Node
 from rki_msgs.msg import LineMap, MapPolygon, PolygonMap as PolygonMapMsg
 from rki_msgs.srv import PlanPath
 
-from rki_mobile.conversions import pose_xy_yaw
+from rki_mobile.conversions import polygon_segments, pose_xy_yaw
 from rki_mobile.core.errors import GoalBlocked, InvalidInput, LocalMinimum, NoPathFound, RkiError, StartBlocked
 from rki_mobile.core.planning import PLANNERS, PolygonMap
 from rki_mobile.nodes.topology_node import GRAPH_QOS
@@ -43,13 +43,6 @@ PARAMS = [
 ]
 
 
-def _segments(poly: MapPolygon) -> list[tuple[float, float, float, float]]:
-    pts = [(v.x, v.y) for v in poly.vertices]
-    if poly.closed and len(pts) > 2:
-        pts = pts + pts[:1]
-    return [(a[0], a[1], b[0], b[1]) for a, b in zip(pts, pts[1:]) if a != b]
-
-
 def maps_from_polygon_msg(msg: PolygonMapMsg) -> dict[int, PolygonMap]:
     """One PolygonMap per floor from walls and mapped obstacles (bounds = their extent).
 
@@ -60,7 +53,7 @@ def maps_from_polygon_msg(msg: PolygonMapMsg) -> dict[int, PolygonMap]:
     for p in msg.polygons:
         walls, obstacles = floors.setdefault(p.floor, ([], []))
         if p.kind == MapPolygon.KIND_WALL:
-            walls.extend(_segments(p))
+            walls.extend(polygon_segments(p))
         elif p.kind == MapPolygon.KIND_OBSTACLE:
             obstacles.append((p.name, [(v.x, v.y) for v in p.vertices]))
     out = {}

@@ -24,12 +24,13 @@ import yaml
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
-from rki_msgs.msg import MapPolygon, PolygonMap, TopoGraph
+from rki_msgs.msg import PolygonMap, TopoGraph
 from rki_msgs.srv import AddPlace, PlanRoute
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32
 
-from rki_mobile.conversions import edge_to_msg, map_to_msg, node_to_msg, yaw_of
+from rki_mobile.conversions import (edge_to_msg, map_to_msg, node_to_msg, region_at, regions_from_polygon_msg,
+                                   yaw_of)
 from rki_mobile.core.errors import InvalidInput, NoPathFound, UnknownName
 from rki_mobile.core.geometry2d import Pose2D
 from rki_mobile.core.lines.teach_in import TeachIn
@@ -142,18 +143,13 @@ class TopologyNode(Node):
         self.floor = int(msg.data)
 
     def _on_world_map(self, msg: PolygonMap) -> None:
-        self.regions = [(q.name, int(q.floor), np.array([(v.x, v.y) for v in q.vertices], dtype=float))
-                        for q in msg.polygons if q.kind == MapPolygon.KIND_REGION and len(q.vertices) >= 3]
+        self.regions = regions_from_polygon_msg(msg)
 
     def _region_at(self, floor: int, x: float, y: float) -> str:
         """The world map's region containing (x, y), else the nearest room/corridor node of the floor."""
-        for name, f, poly in self.regions:
-            a, b = poly, np.roll(poly, -1, axis=0)
-            cross = (a[:, 1] > y) != (b[:, 1] > y)
-            with np.errstate(divide="ignore", invalid="ignore"):
-                xs = a[:, 0] + (y - a[:, 1]) * (b[:, 0] - a[:, 0]) / (b[:, 1] - a[:, 1])
-            if f == floor and name in self.base.nodes and np.count_nonzero(cross & (x < xs)) % 2:
-                return name
+        name = region_at(self.regions, floor, x, y, self.base.nodes)
+        if name is not None:
+            return name
         near = [(math.hypot(n.x - x, n.y - y), n.name) for n in self.base.nodes.values()
                 if n.floor == floor and n.kind in ("room", "corridor")]
         return min(near)[1] if near else ""

@@ -11,10 +11,8 @@ reported NaN or nothing arrived within ``timeout`` wall seconds.
 """
 from __future__ import annotations
 
-import json
 import math
 import time
-from pathlib import Path
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -23,6 +21,7 @@ from trajectory_msgs.msg import JointTrajectory
 
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
+from rki_sim_bridge.nodes.demo_report import write_summary
 
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PARAMS = [
@@ -98,10 +97,7 @@ class ArmDemoNode(Node):
                   "deviation_mm": series}
         self.get_logger().info(f"{self.structure}: tool deviation max {peak:.3f} mm, rms {rms:.3f} mm over "
                                f"{len(self.samples)} states, {saturated} saturated")
-        if self.params["summary_file"]:
-            path = Path(self.params["summary_file"])
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(result) + "\n")
+        write_summary(self.params["summary_file"], result, indent=None)
         self.exit_code = 0 if finite else 1
 
 

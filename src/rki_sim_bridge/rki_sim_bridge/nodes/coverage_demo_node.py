@@ -12,10 +12,8 @@ the run finished without a collision, 1 otherwise.
 """
 from __future__ import annotations
 
-import json
 import math
 import time
-from pathlib import Path
 
 import numpy as np
 from nav_msgs.msg import Odometry
@@ -28,6 +26,7 @@ from rki_mobile.core.coverage.metrics import swept_raster
 from rki_mobile.core.planning.polygon_map import PolygonMap
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
+from rki_sim_bridge.nodes.demo_report import summary_table, write_summary
 from rki_sim_bridge.core.world import load_world
 
 PARAMS = [
@@ -170,12 +169,8 @@ class CoverageDemoNode(Node):
                 ("distance", f"{self.result['driven_m']:.1f} m"), ("time (simulated)", f"{elapsed:.1f} s"),
                 ("turns, escapes (plan)", f"{self.result['turns']}, {self.result['escapes']}"),
                 ("collisions (bumper)", str(self.contacts))]
-        width = max(len(k) for k, _ in rows)
-        self.get_logger().info("summary\n" + "\n".join(f"  {k:<{width}}  {v}" for k, v in rows))
-        if self.params["summary_file"]:
-            path = Path(self.params["summary_file"])
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.result, indent=1) + "\n")
+        self.get_logger().info("summary\n" + summary_table(rows))
+        write_summary(self.params["summary_file"], self.result)
         self.t_end_wall = time.monotonic()
 
 

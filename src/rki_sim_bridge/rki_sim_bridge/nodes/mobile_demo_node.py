@@ -12,11 +12,9 @@ failed (or ``timeout`` passed) prints a table, writes it as JSON to
 """
 from __future__ import annotations
 
-import json
 import math
 import time
 from collections import deque
-from pathlib import Path
 
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from nav_msgs.msg import Odometry
@@ -28,6 +26,7 @@ from rki_msgs.srv import NavigateTo
 from rki_mobile.nodes.topology_node import GRAPH_QOS
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
+from rki_sim_bridge.nodes.demo_report import summary_table, write_summary
 
 PARAMS = [
     Param("goal", "Room12", "Goal sent to navigate_to: a room, corridor or object name.", read_only=True),
@@ -181,13 +180,8 @@ class MobileDemoNode(Node):
                 ("collisions (bumper)", str(self.contacts)),
                 ("lines in the map", ", ".join(f"floor {f}: {n}" for f, n in sorted(self.lines.items())) or "0"),
                 ("steps with avoidance (λ > 0)", str(self.avoid_samples))]
-        width = max(len(k) for k, _ in rows)
-        table = "\n".join(f"  {k:<{width}}  {v}" for k, v in rows)
-        self.get_logger().info("summary\n" + table)
-        if self.params["summary_file"]:
-            path = Path(self.params["summary_file"])
-            path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(json.dumps(self.result, indent=1) + "\n")
+        self.get_logger().info("summary\n" + summary_table(rows))
+        write_summary(self.params["summary_file"], self.result)
         self.t_end_wall = time.monotonic()
 
 
