@@ -5,6 +5,7 @@ rki_sim_bridge (which depends on both) uses this one. Keep the two alike.
 """
 from __future__ import annotations
 
+import faulthandler
 import signal
 import sys
 from typing import Callable
@@ -16,6 +17,10 @@ from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+#: Longest time [s] one step of the stop (leaving the spin loop, destroying the node, shutting
+#: down the executor, shutting down rclpy) may take before the watchdog ends the process.
+STOP_GRACE_S = 3.0
+
 
 def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """Create the node, spin it on the EventsExecutor until shutdown, clean up.
@@ -25,15 +30,23 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     cut short: the node stops between callbacks and shuts down cleanly. A node that sets an integer
     attribute ``exit_code`` ends the loop and that code is returned (a
     one-shot client, for example). A configuration error raised by the node's
-    constructor is logged and returns 2.
+    constructor is logged and returns 2. A stop that hangs is ended by a
+    watchdog (see ``_watchdog``); SIGUSR1 prints the stacks of every thread.
 
     Returns:
         The process exit code.
     """
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = []
+
+    def request_stop(*_args) -> None:
+        stop.append(True)
+        _watchdog()
+
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: stop.append(True))
+        signal.signal(sig, request_stop)
+    # `kill -USR1 <pid>` prints every thread's stack (the launcher does so before it escalates).
+    faulthandler.register(signal.SIGUSR1, all_threads=True)
     node = None
     executor = EventsExecutor()
     code = 0
@@ -52,8 +65,24 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         print(f"[FATAL] {exc}", file=sys.stderr)
         code = 2
     finally:
+        _watchdog()
         if node is not None:
             node.destroy_node()
+        _watchdog()
         executor.shutdown()
+        _watchdog()
         rclpy.try_shutdown()
+        faulthandler.cancel_dump_traceback_later()
     return code
+
+
+def _watchdog(seconds: float = STOP_GRACE_S) -> None:
+    """(Re)arm the stop watchdog for the next step of the stop.
+
+    If that step takes longer than ``seconds``, faulthandler (from a thread of its own, so
+    this works while the main thread hangs in C code) prints every thread's stack to stderr
+    and ends the process with exit code 1. A clean stop takes well under a second. A hung
+    stop (seen once in CI: mobile_sim at 3x speed ignored SIGINT and SIGTERM until SIGKILL;
+    not reproduced since) then ends by itself, and the stacks in the log show where it hung.
+    """
+    faulthandler.dump_traceback_later(seconds, exit=True)

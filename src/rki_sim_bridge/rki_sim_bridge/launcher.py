@@ -17,7 +17,10 @@ By default every node runs in its own process; its output lines are prefixed
 with its name. Ctrl-C (SIGINT) or SIGTERM stops all of them. When one node
 exits, the others are stopped too; the set exits non-zero, naming the node,
 if that node failed (non-zero code or killed by a signal), and with 0 if it
-ended normally (a one-shot client that did its job). ``--single-process``
+ended normally (a one-shot client that did its job). A node still running
+``--stop-timeout`` seconds after SIGINT is sent SIGUSR1 (an rki node then
+prints every thread's stack), then SIGTERM, and 2 s later SIGKILL; the set
+then exits 1. ``--single-process``
 runs the whole set in this process on the EventsExecutor instead.
 """
 from __future__ import annotations
@@ -219,17 +222,24 @@ class ProcessSet:
         running = {n: p for n, p in self.procs.items() if p.poll() is None}
         for p in running.values():
             _signal(p, signal.SIGINT)
+        sent = "SIGINT"
         for sig, wait in ((signal.SIGTERM, self.stop_timeout), (signal.SIGKILL, 2.0)):
             t_end = time.monotonic() + wait
             while time.monotonic() < t_end and any(p.poll() is None for p in running.values()):
                 time.sleep(0.02)
             for name, p in running.items():
                 if p.poll() is None:
-                    self.log(f"node '{name}' did not stop after SIGINT; sending {sig.name}")
+                    self.log(f"node '{name}' did not stop after {sent}; sending {sig.name}")
+                    if sig == signal.SIGTERM:  # rki nodes print their threads' stacks on SIGUSR1
+                        _signal(p, signal.SIGUSR1)
+                        time.sleep(0.2)
                     _signal(p, sig)
                     forced = 1
-        for p in running.values():
-            p.wait()
+            sent = sig.name
+        for name, p in running.items():
+            rc = p.wait()
+            if rc not in (0, -signal.SIGINT, -signal.SIGTERM, -signal.SIGKILL):
+                self.log(f"node '{name}' {_describe_exit(rc)} while stopping")
         for t in self._threads:
             t.join(timeout=1.0)
         self._tmp.cleanup()
