@@ -50,6 +50,9 @@ def recorded_outputs():
     pose = {stamp_ns(m): (m.pose.pose.position.x, m.pose.pose.position.y, yaw_of(m.pose.pose))
             for t, _, m in msgs if t == "/pose"}
     t0 = min(odom)
+    assert max(abs(v) for v in odom[t0]) < 1e-12, (
+        f"the recording starts with odometry at {odom[t0]}, not at its first output (0, 0, 0): the recorder missed "
+        "the first messages; re-record with python -m rki_sim_bridge.golden mobile_tour")
     return ({k: v for k, v in odom.items() if k - t0 >= SKIP_NS}, {k: v for k, v in pose.items() if k - t0 >= SKIP_NS})
 
 

@@ -69,8 +69,9 @@ def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_unt
     assert spin_until([node, probe], lambda: node.count_subscribers("line_map") >= 0 and
                       pose_pub.get_subscription_count() > 0 and scan_pub.get_subscription_count() > 0, 5.0)
     rng = np.random.default_rng(4)
-    scan_pub.publish(corridor_scan(1.0, 0.5, 0.005, rng))            # no pose yet: skipped, counted
-    spin_until([node, probe], lambda: node.counts["no_pose"] == 1, 2.0)
+    scan_pub.publish(corridor_scan(1.0, 0.5, 0.005, rng))            # no pose yet: waits, then skipped, counted
+    assert spin_until([node, probe], lambda: node.counts["scans"] == 1 and len(node.pending) == 1, 2.0)
+    assert spin_until([node, probe], lambda: node.counts["no_pose"] == 1 and not node.pending, 2.0)
     bad = corridor_scan(8.8, 4.9, 0.005, rng)
     bad.ranges = [math.nan] * N_BEAMS                                  # all NaN: nothing extracted, no crash
     for k in range(40):
@@ -109,7 +110,8 @@ def test_uncertain_pose_is_not_integrated(rclpy_context, spin_until):
     assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
                       and scan_pub.get_subscription_count() > 0, 5.0)
     pose_pub.publish(pose_msg(2.0, 1.0, sigma=0.5))
-    assert spin_until([node, probe], lambda: len(node.history) == 1, 2.0)
+    pose_pub.publish(pose_msg(2.0, 1.04, sigma=0.5))
+    assert spin_until([node, probe], lambda: len(node.history) == 2, 2.0)
     scan_pub.publish(corridor_scan(2.0, 1.02, 0.005, np.random.default_rng(1)))
     assert spin_until([node, probe], lambda: node.counts["uncertain"] == 1, 2.0)
     assert node.counts["integrated"] == 0 and not node.maps
@@ -145,3 +147,29 @@ def test_line_topology_finds_the_door_between_two_rooms(rclpy_context, spin_unti
     doors = [e for e in g.edges if e.type == TopoEdge.TYPE_DOOR]
     assert len(doors) == 1 and {doors[0].from_node, doors[0].to_node} == {"RoomS", "RoomN"}
     assert doors[0].via.x == pytest.approx(4.45, abs=0.05) and doors[0].width == pytest.approx(0.9, abs=0.05)
+
+
+def test_scan_waits_for_the_pose_after_its_stamp(rclpy_context, spin_until):
+    """A scan that arrives before the pose after its stamp is placed by interpolation once that pose is there."""
+    node = LineMapNode(context=rclpy_context)
+    probe = Node("probe", context=rclpy_context)
+    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
+    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+    per_scan: list[LineSegmentArray] = []
+    probe.create_subscription(LineSegmentArray, "scan_lines", per_scan.append, qos_profile_sensor_data)
+    assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
+                      and scan_pub.get_subscription_count() > 0, 5.0)
+    # the robot is at y = 1 - 0.1 at t = 1.0 and at y = 1 + 0.1 at t = 1.04: at the scan's t = 1.02 it is at y = 1
+    for t, dy in ((1.0, -0.1),):
+        m = pose_msg(2.0, t)
+        m.pose.pose.position.y += dy
+        pose_pub.publish(m)
+    assert spin_until([node, probe], lambda: len(node.history) == 1, 2.0)
+    scan_pub.publish(corridor_scan(2.0, 1.02, 0.0, np.random.default_rng(1)))
+    assert spin_until([node, probe], lambda: len(node.pending) == 1, 2.0)
+    late = pose_msg(2.0, 1.04)
+    late.pose.pose.position.y += 0.1
+    pose_pub.publish(late)
+    assert spin_until([node, probe], lambda: not node.pending and bool(per_scan), 2.0)
+    walls = sorted(0.5 * (s.start.y + s.end.y) for s in per_scan[-1].segments if abs(s.end.y - s.start.y) < 0.05)
+    assert walls == pytest.approx([0.0, 2.0], abs=0.01), walls   # held at the old pose they would be at -0.1, 1.9

@@ -19,6 +19,10 @@ mobile_sim:
     extra_obstacles: [0.0]
     # Simulated seconds per wall-clock second; 0 runs as fast as possible.
     speed_factor: 1.0
+    # Wall-clock time after start-up before the simulation starts to advance [s]: the latched
+    # topics are out at once, the sensors and /clock only after it (lets a recorder and the
+    # nodes subscribe first).
+    start_delay: 0.0
     # Largest lag behind the wall clock [s] before the simulator stops catching up and warns (it
     # then runs slower than asked).
     max_lag: 0.5

@@ -29,18 +29,19 @@ WORLD = Path(__file__).resolve().parent / "worlds" / "lecture_building.yaml"
 #: Room23 -> its door -> Corridor22 west -> back east -> through its door into Room25.
 TOUR = [10.5, 4.6, 10.5, 7.2, 4.0, 7.2, 13.5, 7.2, 13.5, 4.0, 15.0, 3.0]
 MOBILE_TOPICS = ["/joint_states", "/imu", "/landmarks", "/floor", "/scan", "/ground_truth", "/odom", "/pose",
-                 "/world_map"]
+                 "/world_map", "/scan_lines", "/line_map", "/line_topology"]
 ARM_TOPICS = ["/joint_states", "/joint_trajectory", "/current_command", "/axis_control_state"]
 
 
 def mobile_tour_set(out: Path) -> dict:
-    """Simulator (4x real time), odometry, fusion, tour driver and recorder."""
+    """Simulator (4x real time), odometry, fusion, line map, tour driver and recorder."""
     return {"nodes": [
-        {"name": "mobile_sim", "executable": "mobile_sim_node", "parameters": {"speed_factor": 4.0, "seed": 11}},
+        {"name": "mobile_sim", "executable": "mobile_sim_node", "parameters": {"speed_factor": 4.0, "seed": 11, "start_delay": 4.0}},
         {"name": "odometry", "executable": "odometry_node", "parameters": {"use_sim_time": True}},
         {"name": "fusion", "executable": "fusion_node",
          "parameters": {"use_sim_time": True, "landmark_file": str(WORLD), "initial_pose": [9.0, 3.0, 1.5707963267948966],
                         "initial_floor": 2}},
+        {"name": "line_map", "executable": "line_map_node", "parameters": {"use_sim_time": True}},
         {"name": "recorder", "executable": "bag_recorder_node",
          "parameters": {"output": str(out), "topics": MOBILE_TOPICS, "use_sim_time": True, "compression": "zstd"}},
         {"name": "tour_driver", "executable": "tour_driver_node",
@@ -66,6 +67,7 @@ def arm_set(out: Path) -> dict:
 def record(name: str, out_dir: Path) -> int:
     """Record one golden bag; return the launcher's exit code."""
     out = out_dir / name
+    readme = (out / "README.md").read_text() if (out / "README.md").exists() else None
     if out.exists():
         shutil.rmtree(out)
     spec = mobile_tour_set(out) if name == "mobile_tour" else arm_set(out)
@@ -79,6 +81,8 @@ def record(name: str, out_dir: Path) -> int:
             return proc.wait()
         finally:
             signal.signal(signal.SIGINT, previous)
+            if readme is not None and out.exists():   # the bag's README stays (update its figures by hand)
+                (out / "README.md").write_text(readme)
 
 
 def main() -> int:

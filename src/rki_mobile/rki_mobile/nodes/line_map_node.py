@@ -2,7 +2,8 @@
 
 Every scan is placed in the map frame with the robot's pose at the scan's
 stamp (interpolated in the ``pose`` history of fusion_node, plus the laser's
-mount), its lines are extracted with the lecture's line tracking (fit
+mount; a scan waits for the first pose after its stamp, at most
+``max_pose_gap`` of wall time, so that live runs and replays place it alike), its lines are extracted with the lecture's line tracking (fit
 a x + b y = c through the new point and the n - 1 before it with the
 lecture's sums, close the line when the error ε exceeds the threshold) or with
 split-and-merge, published per scan on ``scan_lines``, and inserted into the
@@ -25,6 +26,8 @@ elevators between them found so far are published on ``line_topology``
 from __future__ import annotations
 
 import math
+import time
+from collections import deque
 
 import numpy as np
 from geometry_msgs.msg import Point, PoseWithCovarianceStamped
@@ -69,7 +72,8 @@ PARAMS = [
     Param("laser_mount", [0.0, 0.0, 0.0], "Laser position and yaw in base_link [m, m, rad].", read_only=True),
     Param("max_pose_sigma", 0.1, "Scans are only integrated while the pose's position std is below this [m].",
           1e-4, 100.0, read_only=True),
-    Param("max_pose_gap", 0.1, "Largest time between a scan and the nearest pose to interpolate from [s].", 1e-3,
+    Param("max_pose_gap", 0.1, "Largest time between a scan and the nearest pose to interpolate from, and the "
+          "longest (wall-clock) wait of a scan for the first pose after its stamp [s].", 1e-3,
           10.0, read_only=True),
     Param("scan_stride", 1, "Integrate every n-th scan [1].", 1, 1000, read_only=True),
     Param("publish_rate", 1.0, "Rate of line_map and line_map_markers [Hz].", 0.01, 100.0, read_only=True),
@@ -80,6 +84,7 @@ PARAMS = [
           3600.0, read_only=True),
 ]
 HISTORY = 400  # poses kept for the interpolation (about 8 s at 50 Hz)
+PENDING = 50   # scans kept while they wait for the pose after their stamp
 
 
 def stamp_s(msg) -> float:
@@ -116,6 +121,9 @@ class LineMapNode(Node):
         self.counts = {"scans": 0, "integrated": 0, "no_pose": 0, "uncertain": 0, "bad_scan": 0, "lines": 0}
         self.n_scan = 0
         self.last_stamp = None
+        # Scans wait (in arrival order) until a pose at or after their stamp arrived, so that they are placed by
+        # interpolation, not with an older pose; after max_pose_gap of waiting they are placed with what there is.
+        self.pending: deque[tuple[float, LaserScan]] = deque()
         self.scan_pub = self.create_publisher(LineSegmentArray, "scan_lines", qos_profile_sensor_data)
         self.map_pub = self.create_publisher(LineMapMsg, "line_map", GRAPH_QOS)
         self.marker_pub = self.create_publisher(MarkerArray, "line_map_markers", GRAPH_QOS)
@@ -130,11 +138,13 @@ class LineMapNode(Node):
             self.create_subscription(PolygonMap, "world_map", self._on_world_map, GRAPH_QOS)
             self.create_timer(p["topology_period"], self._publish_topology)
         self.create_timer(10.0, self._log_counts)
+        self.create_timer(0.5 * p["max_pose_gap"], self._flush_stale)
 
     # ------------------------------------------------------------------ inputs
     def _on_floor(self, msg: Int32) -> None:
         if int(msg.data) != self.floor:
             self.get_logger().info(f"floor {msg.data}: continuing with its line map")
+            self._flush(everything=True)   # the waiting scans belong to the floor being left
         self.floor = int(msg.data)
         self.history.clear()   # the pose history of the last floor must not place this floor's scans
 
@@ -149,6 +159,7 @@ class LineMapNode(Node):
                                       throttle_duration_sec=2.0)
             return
         self.history.add(t, x, y, yaw, sigma)
+        self._flush()
 
     def pose_at(self, t: float) -> tuple[Pose2D, float] | None:
         """Robot pose and position std at time t, interpolated; None if no pose is near enough."""
@@ -157,6 +168,25 @@ class LineMapNode(Node):
 
     def _on_scan(self, msg: LaserScan) -> None:
         self.counts["scans"] += 1
+        self.pending.append((time.monotonic(), msg))
+        if len(self.pending) > PENDING:   # the pose source is far behind: place the oldest with what there is
+            self._integrate(self.pending.popleft()[1])
+        self._flush()
+
+    def _flush(self, everything: bool = False) -> None:
+        """Place the waiting scans that a pose at or after their stamp now brackets (all with ``everything``)."""
+        newest = self.history.times[-1] if len(self.history) else -math.inf
+        while self.pending and (everything or stamp_s(self.pending[0][1]) <= newest):
+            self._integrate(self.pending.popleft()[1])
+
+    def _flush_stale(self) -> None:
+        """Place scans that waited max_pose_gap (wall time) for a later pose: the pose source lags or stopped."""
+        limit = time.monotonic() - self.params["max_pose_gap"]
+        while self.pending and self.pending[0][0] < limit:
+            self._integrate(self.pending.popleft()[1])
+
+    def _integrate(self, msg: LaserScan) -> None:
+        """Place one scan with the pose at its stamp, extract its lines, publish them and fuse them into W."""
         self.n_scan += 1
         t = stamp_s(msg)
         at = self.pose_at(t)

@@ -20,6 +20,7 @@ import time
 from datetime import datetime
 from pathlib import Path
 
+from rclpy.clock import Clock, ClockType
 from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -37,7 +38,7 @@ PARAMS = [
           "records every topic that appears, except those matching 'exclude'.", read_only=True),
     Param("exclude", "^/(rosout|parameter_events)$", "Regular expression of topic names not to record when "
           "recording all topics; '' excludes nothing. An invalid expression stops start-up.", read_only=True),
-    Param("discovery_period", 0.5, "Period of looking for new topics and publishers [s].", 0.05, 60.0,
+    Param("discovery_period", 0.5, "Period of looking for new topics and publishers [s, wall clock].", 0.05, 60.0,
           read_only=True),
     Param("queue_depth", 1000, "History depth of each subscription [messages]: how far storing may lag behind "
           "a burst before messages are lost; 0 keeps all (reliable publishers are then slowed down instead of "
@@ -120,7 +121,8 @@ class BagRecorderNode(Node):
         self._skipped: dict[str, str] = {}
         self._before_clock: list[tuple[int, bytes]] = []  # (topic id, data) received while sim time was 0
         self._clock = self.get_clock()
-        self._timer = self.create_timer(p["discovery_period"], self.discover)
+        # Discovery is wall-clock work: a steady timer, so that it also runs before /clock starts (use_sim_time).
+        self._timer = self.create_timer(p["discovery_period"], self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
             f"recording {'all topics' if self._wanted is None else sorted(self._wanted)} into '{self.writer.path}'"
             f"{' (sim time)' if self._use_sim_time else ''}")

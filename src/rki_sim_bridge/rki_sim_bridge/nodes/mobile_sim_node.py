@@ -45,6 +45,9 @@ PARAMS = [
           "floor, xmin, ymin, xmax, ymax [1, m, m, m, m]; one value (the default) adds none.", read_only=True),
     Param("speed_factor", 1.0, "Simulated seconds per wall-clock second; 0 runs as fast as possible.",
           0.0, 1000.0),
+    Param("start_delay", 0.0, "Wall-clock time after start-up before the simulation starts to advance [s]: the "
+          "latched topics are out at once, the sensors and /clock only after it (lets a recorder and the nodes "
+          "subscribe first).", 0.0, 600.0, read_only=True),
     Param("max_lag", 0.5, "Largest lag behind the wall clock [s] before the simulator stops catching up and "
           "warns (it then runs slower than asked).", 0.01, 10.0),
     Param("fast_chunk", 0.02, "Simulated time advanced per callback when running as fast as possible [s].",
@@ -112,7 +115,7 @@ class MobileSimNode(Node):
         self._floor = None
         self._region = None
         self._publish_place()
-        self._wall0 = time.monotonic()
+        self._wall0 = time.monotonic() + p["start_delay"]
         self._sim0 = self.sim.time
         self._timer = None
         self._arm_timer()
@@ -139,6 +142,8 @@ class MobileSimNode(Node):
         return SetParametersResult(successful=True)
 
     def _on_timer(self) -> None:
+        if time.monotonic() < self._wall0:   # start_delay not over
+            return
         speed = self.params["speed_factor"]
         if speed == 0.0:
             dt = self.params["fast_chunk"]
