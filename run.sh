@@ -28,7 +28,7 @@ commands:
                    driven by the navigator; the unmapped chair is found in the scans and
                    the rest replanned; prints cells driven and the swept share of the free
                    area; bag and PNG in build/demo/coverage_<time>/ (3x real time, about 4.5 min)
-  replay [BAG]     plays a golden bag (mobile_tour, arm; default both) or a bag directory recorded
+  replay [BAG]     plays a golden bag (mobile_tour, coverage, arm; default all) or a bag directory recorded
                    like one into the nodes and the cores and compares their outputs with the
                    recorded ones, as the replay tests do
   route            the smallest demo: topology node and route client exchange the
@@ -135,19 +135,32 @@ PY
     mobile_run src/rki_sim_bridge/launch/coverage_demo.yaml coverage_demo "$out" ${extra[@]+"${extra[@]}"} ;;
   replay)
     shift
-    if [[ $# -eq 0 ]]; then exec python -m pytest tests/test_replay_mobile_tour.py tests/test_replay_arm.py -v; fi
+    replay_tests() {   # the replay tests of a golden bag
+      case "$1" in
+        mobile_tour) echo tests/test_replay_mobile_tour.py tests/test_replay_line_map.py ;;
+        coverage) echo tests/test_replay_coverage.py ;;
+        arm) echo tests/test_replay_arm.py ;;
+      esac
+    }
+    if [[ $# -eq 0 ]]; then
+      # shellcheck disable=SC2046
+      exec python -m pytest $(replay_tests mobile_tour) $(replay_tests coverage) $(replay_tests arm) -v
+    fi
     bag="$1"; shift
-    if [[ -f "tests/test_replay_$bag.py" ]]; then exec python -m pytest "tests/test_replay_$bag.py" -v "$@"; fi
-    [[ -f "$bag/metadata.yaml" ]] || { echo "run.sh: '$bag' is neither a golden bag (mobile_tour, arm) nor a bag directory" >&2; exit 2; }
+    # shellcheck disable=SC2046
+    if [[ -n "$(replay_tests "$bag")" ]]; then exec python -m pytest $(replay_tests "$bag") -v "$@"; fi
+    [[ -f "$bag/metadata.yaml" ]] || { echo "run.sh: '$bag' is neither a golden bag (mobile_tour, coverage, arm) nor a bag directory" >&2; exit 2; }
     kind=$(python -c "
 import sys
 from rki_sim_bridge.bags import Bag
 t = Bag(sys.argv[1]).topics
-print('arm' if '/axis_control_state' in t else 'mobile_tour' if '/odometry/filtered' in t or '/odom' in t else '')" "$bag")
-    [[ -n "$kind" ]] || { echo "run.sh: '$bag' has neither the arm's nor the mobile tour's topics" >&2; exit 2; }
+print('arm' if '/axis_control_state' in t else 'coverage' if '/coverage_path' in t
+      else 'mobile_tour' if '/odometry/filtered' in t or '/odom' in t else '')" "$bag")
+    [[ -n "$kind" ]] || { echo "run.sh: '$bag' has none of the arm's, the coverage run's or the mobile tour's topics" >&2; exit 2; }
     echo "run.sh: replaying $bag as a $kind bag"
     export "RKI_REPLAY_$(echo "$kind" | tr a-z A-Z)=$(cd "$bag" && pwd)"
-    exec python -m pytest "tests/test_replay_$kind.py" -v "$@" ;;
+    # shellcheck disable=SC2046
+    exec python -m pytest $(replay_tests "$kind") -v "$@" ;;
   route)
     shift
     exec rki_launch src/rki_sim_bridge/launch/route_demo.yaml "$@" ;;

@@ -97,6 +97,25 @@ def polygon_segments(poly: MapPolygon) -> list[tuple[float, float, float, float]
     return [(a[0], a[1], b[0], b[1]) for a, b in zip(pts, pts[1:]) if a != b]
 
 
+def floor_geometry(msg: PolygonMap) -> dict[int, tuple[list, list]]:
+    """Per floor of the world map: (wall segments (x0, y0, x1, y1), obstacle polygons [(x, y), ...]).
+
+    Raises:
+        ValueError: a polygon has a non-finite vertex (the message names it).
+    """
+    geometry: dict[int, tuple[list, list]] = {}
+    for poly in msg.polygons:
+        pts = [(v.x, v.y) for v in poly.vertices]
+        if not all(math.isfinite(c) for v in pts for c in v):
+            raise ValueError(f"polygon '{poly.name}' has non-finite vertices")
+        walls, obstacles = geometry.setdefault(int(poly.floor), ([], []))
+        if poly.kind == MapPolygon.KIND_WALL:
+            walls.extend(polygon_segments(poly))
+        elif poly.kind == MapPolygon.KIND_OBSTACLE and len(pts) >= 3:
+            obstacles.append(pts)
+    return geometry
+
+
 def regions_from_polygon_msg(msg: PolygonMap) -> list[tuple[str, int, np.ndarray]]:
     """(name, floor, polygon (K, 2)) of every named region of the world map."""
     return [(p.name, int(p.floor), np.array([(v.x, v.y) for v in p.vertices], dtype=float))

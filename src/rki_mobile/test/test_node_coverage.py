@@ -152,11 +152,11 @@ def test_unknown_map_discovers_the_box_from_scans_and_replans(coverage, spin_unt
     for _ in range(3):   # readings are counted: two make a cell blocked
         scans.publish(box_scan(1.75, 2.25))
         spin_until([node, probe], lambda: False, 0.2)
-    assert spin_until([node, probe], lambda: node.run["replans"] >= 1, 3.0), "no replan after the box was seen"
-    grid = node.run["grid"]
+    assert spin_until([node, probe], lambda: node.run.replans >= 1, 3.0), "no replan after the box was seen"
+    grid = node.run.grid
     assert grid.state[(4, 4)] == 1, "the box cell east of the robot must be blocked"
-    assert node.run["discovered"] >= 1 and len(plans) >= 2
-    cells = [(int(a), int(b)) for a, b in node.run["plan"].cells]
+    assert node.run.discovered >= 1 and len(plans) >= 2
+    cells = [(int(a), int(b)) for a, b in node.run.plan.cells]
     assert (4, 4) not in cells, "the new plan must not enter the discovered cell"
     assert cells[0] == (4, 3), "the replan starts in the robot's cell"
 
@@ -189,7 +189,7 @@ def test_direct_drive_turns_drives_and_stops_for_an_unmapped_obstacle(rclpy_cont
     put(0.6, 0.6, 0.0)
     future = client.call_async(PlanCoverage.Request(region="Room", known_map=True))
     assert spin_until([node, probe], future.done, 5.0) and future.result().error_code == 0
-    wp = node.run["waypoints"][node.run["drive_index"]]
+    wp = node.run.waypoints[node.run.drive_index]
     heading = math.atan2(wp[1] - 0.6, wp[0] - 0.6)
     put(0.6, 0.6, heading + 1.0)                      # facing away: turn on the spot
     n = len(cmds)
@@ -200,8 +200,8 @@ def test_direct_drive_turns_drives_and_stops_for_an_unmapped_obstacle(rclpy_cont
     assert spin_until([node, probe], lambda: len(cmds) > n + 2, 2.0)
     assert cmds[-1].linear.x > 0.0
     node.ahead_blocked = 0.03                         # an unexplained hit 3 cm ahead of the footprint
-    replans = node.run["replans"]
+    replans = node.run.replans
     n = len(cmds)
     assert spin_until([node, probe], lambda: len(cmds) > n + 2, 2.0)
     assert cmds[-1].linear.x == 0.0
-    assert node.run["replans"] == replans + 1 and node.run["discovered"] >= 1
+    assert node.run.replans == replans + 1 and node.run.discovered >= 1

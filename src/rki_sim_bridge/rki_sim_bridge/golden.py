@@ -4,11 +4,12 @@ Usage (from the repository root, after set-up)::
 
     python -m rki_sim_bridge.golden mobile_tour [--out bags]
     python -m rki_sim_bridge.golden arm [--out bags]
+    python -m rki_sim_bridge.golden coverage [--out bags]
 
 Each recording starts a node set with rki_launch: the simulator, the nodes
 whose outputs are the regression reference, the bag recorder (simulated
 receive times, zstd compression) and, for the mobile tour, a scripted driver
-whose exit ends the set. An existing bag of the same name is replaced. Re-record
+whose exit ends the set (for the coverage run: the coverage demo's supervisor). An existing bag of the same name is replaced. Re-record
 only when a change of the outputs is intended, and say so in the commit.
 """
 from __future__ import annotations
@@ -30,6 +31,11 @@ WORLD = Path(__file__).resolve().parent / "worlds" / "lecture_building.yaml"
 TOUR = [10.5, 4.6, 10.5, 7.2, 4.0, 7.2, 13.5, 7.2, 13.5, 4.0, 15.0, 3.0]
 MOBILE_TOPICS = ["/joint_states", "/imu", "/landmarks", "/floor", "/scan", "/ground_truth", "/odom", "/pose",
                  "/world_map", "/scan_lines", "/line_map", "/line_topology"]
+COVERAGE_TOPICS = ["/world_map", "/floor", "/pose", "/scan", "/ground_truth", "/cmd_vel", "/coverage_path",
+                   "/coverage_progress"]
+#: The storeroom of the coverage world with a box that is not on its map (as tests/test_workspace_coverage_demo.py).
+COVERAGE_START = [11.0, 1.2, 1.5707963267948966]
+COVERAGE_BOX = [0.0, 12.55, 5.55, 12.95, 5.95]
 ARM_TOPICS = ["/joint_states", "/joint_trajectory", "/current_command", "/axis_control_state"]
 
 
@@ -64,14 +70,28 @@ def arm_set(out: Path) -> dict:
     ]}
 
 
+def coverage_set(out: Path) -> dict:
+    """The coverage demo's set (src/rki_sim_bridge/launch/coverage_demo.yaml) on the storeroom, recording less."""
+    spec = yaml.safe_load((ROOT / "src" / "rki_sim_bridge" / "launch" / "coverage_demo.yaml").read_text())
+    nodes = {n["name"]: n for n in spec["nodes"]}
+    nodes["mobile_sim"]["parameters"].update(start_pose=COVERAGE_START, extra_obstacles=COVERAGE_BOX,
+                                             start_delay=4.0, seed=5)
+    nodes["fusion"]["parameters"].update(initial_pose=COVERAGE_START,
+                                         landmark_file=str(ROOT / nodes["fusion"]["parameters"]["landmark_file"]))
+    nodes["coverage_demo"]["parameters"].update(region="Storeroom", summary_file="")
+    nodes["recorder"]["parameters"] = {"output": str(out), "topics": COVERAGE_TOPICS, "use_sim_time": True,
+                                       "compression": "zstd"}
+    return spec
+
+
 def record(name: str, out_dir: Path) -> int:
     """Record one golden bag; return the launcher's exit code."""
     out = out_dir / name
     readme = (out / "README.md").read_text() if (out / "README.md").exists() else None
     if out.exists():
         shutil.rmtree(out)
-    spec = mobile_tour_set(out) if name == "mobile_tour" else arm_set(out)
-    args = [] if name == "mobile_tour" else ["--duration", "25"]
+    spec = {"mobile_tour": mobile_tour_set, "arm": arm_set, "coverage": coverage_set}[name](out)
+    args = ["--duration", "25"] if name == "arm" else []
     with tempfile.TemporaryDirectory() as tmp:
         launch = Path(tmp) / f"{name}.yaml"
         launch.write_text(yaml.safe_dump(spec))
@@ -87,7 +107,7 @@ def record(name: str, out_dir: Path) -> int:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("name", choices=["mobile_tour", "arm"])
+    parser.add_argument("name", choices=["mobile_tour", "arm", "coverage"])
     parser.add_argument("--out", default=str(ROOT / "bags"))
     args = parser.parse_args()
     return record(args.name, Path(args.out))

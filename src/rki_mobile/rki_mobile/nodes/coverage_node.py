@@ -8,7 +8,8 @@ non-critical cells) or with the boustrophedon sweep, and publishes the path on
 ``coverage_path``; with ``drive`` it also hands it to the navigator on
 ``plan``. While the robot drives, the cells its pose passes are counted as
 covered and ``coverage_progress`` (rki_msgs/CoverageProgress) reports them.
-The core is ``rki_mobile.core.coverage``.
+The core is ``rki_mobile.core.coverage``; the state of a run (progress,
+obstacles found, replans) is its ``run.CoverageRun``.
 
 Obstacles that are not on the map (known mode) or not known at all (unknown
 mode, ``known_map`` false: the grid knows only the room's walls) are
@@ -37,13 +38,11 @@ from rki_msgs.srv import PlanCoverage
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32
 
-from rki_mobile.conversions import polygon_segments, pose_xy_yaw, regions_from_polygon_msg, yaw_of
+from rki_mobile.conversions import floor_geometry, pose_xy_yaw, regions_from_polygon_msg, yaw_of
 from rki_mobile.core.coverage import boustrophedon, henrich_graf
-from rki_mobile.core.coverage.grid import (BLOCKED, FREE, CoverageGrid, EmptyRegion, RegionTooSmall,
-                                           StartCellBlocked, build_grid, reachable)
-from rki_mobile.core.coverage.henrich_graf import scan_reading
-from rki_mobile.core.coverage.waypoints import plan_waypoints
-from rki_mobile.core.coverage.metrics import evaluate
+from rki_mobile.core.coverage.grid import (FREE, CoverageGrid, EmptyRegion, RegionTooSmall, StartCellBlocked,
+                                           build_grid)
+from rki_mobile.core.coverage.run import DONE, FAILED, RUNNING, CoverageRun, RunConfig
 from rki_mobile.core.errors import InvalidInput, RkiError
 from rki_mobile.core.planning import PolygonMap
 from rki_mobile.nodes.fusion_node import LATCHED
@@ -53,8 +52,8 @@ from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
 
 METHODS = ("henrich_graf", "boustrophedon")
-EXPLAINED = 0.05  # [m] a beam ending this close to the known map's walls or obstacles is explained by it
-FOUND_RES = 0.05  # [m] raster of the obstacle points found in the scans
+STATES = {RUNNING: CoverageProgress.STATE_RUNNING, DONE: CoverageProgress.STATE_DONE,
+          FAILED: CoverageProgress.STATE_FAILED}
 PARAMS = [
     Param("robot_radius", 0.25, "Robot footprint radius r [m]; cells must hold the disc (2 r <= cell size).",
           0.01, 5.0, read_only=True),
@@ -187,7 +186,7 @@ class CoverageNode(Node):
         self.history = PoseHistory(200, 0.1)
         self.t_blocked_replan = -math.inf
         self.last_obstacle = None        # (stamp, distance, bearing) of the navigator's last obstacle
-        self.run = None                  # the active run: dict with plan, grid, covered, ...
+        self.run: CoverageRun | None = None   # the active run
         self.path_pub = self.create_publisher(Path, "coverage_path", GRAPH_QOS)
         self.plan_pub = self.create_publisher(Path, "plan", GRAPH_QOS) if p["drive"] else None
         if p["drive"] and p["direct_drive"]:
@@ -200,6 +199,7 @@ class CoverageNode(Node):
             self.cmd_pub = self.create_publisher(Twist, "cmd_vel", 1)
             self.create_timer(0.05, self._drive)
         self.t_pose = None
+        self.scans_received = 0
         self.ahead_blocked = None    # (stamp, distance) of the nearest unexplained hit ahead
         self.progress_pub = self.create_publisher(CoverageProgress, "coverage_progress", 10)
         self.create_subscription(PolygonMapMsg, "world_map", self._on_world_map, GRAPH_QOS)
@@ -212,17 +212,11 @@ class CoverageNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def _on_world_map(self, msg: PolygonMapMsg) -> None:
-        geometry: dict[int, tuple[list, list]] = {}
-        for poly in msg.polygons:
-            pts = [(v.x, v.y) for v in poly.vertices]
-            if not all(math.isfinite(c) for v in pts for c in v):
-                self.get_logger().error(f"world_map refused: polygon '{poly.name}' has non-finite vertices")
-                return
-            walls, obstacles = geometry.setdefault(int(poly.floor), ([], []))
-            if poly.kind == MapPolygon.KIND_WALL:
-                walls.extend(polygon_segments(poly))
-            elif poly.kind == MapPolygon.KIND_OBSTACLE and len(pts) >= 3:
-                obstacles.append(pts)
+        try:
+            geometry = floor_geometry(msg)
+        except ValueError as exc:
+            self.get_logger().error(f"world_map refused: {exc}")
+            return
         self.geometry = geometry
         self.regions = regions_from_polygon_msg(msg)
         self.get_logger().info(f"world map: {len(self.regions)} regions on floors {sorted(self.geometry)}")
@@ -240,23 +234,10 @@ class CoverageNode(Node):
         self.t_pose = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         self.history.add(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, x, y, yaw)
         run = self.run
-        if run is None or run["state"] != CoverageProgress.STATE_RUNNING:
-            return
-        grid: CoverageGrid = run["grid"]
-        near = np.hypot(run["centres"][..., 0] - x, run["centres"][..., 1] - y) <= grid.robot_radius
-        run["covered"] |= near & run["target"]   # the footprint is over the cell's centre
-        if run["last"] is not None:
-            run["driven"] += math.hypot(x - run["last"][0], y - run["last"][1])
-        run["last"] = (x, y)
-        wps, k, tol = run["waypoints"], run["next"], self.params["reach_tolerance"]
-        for j in range(k, min(k + 6, len(wps))):   # in order; a corner cut short may be skipped
-            if math.hypot(x - wps[j][0], y - wps[j][1]) < (tol if j + 1 < len(wps) else min(tol, 0.1)):
-                run["next"] = k = j + 1
-        if np.all(run["covered"][run["target"]]) or k >= len(wps) or run["drive_index"] >= len(wps):
-            run["state"] = CoverageProgress.STATE_DONE
-            n, c = int(np.count_nonzero(run["target"])), int(np.count_nonzero(run["covered"] & run["target"]))
-            self.get_logger().info(f"coverage of {run['region']} done: {c}/{n} cells driven ({c / n:.1%}), "
-                                   f"{run['driven']:.1f} m")
+        if run is not None and run.on_pose(x, y):
+            n, c = int(np.count_nonzero(run.target)), run.counts()["covered"]
+            self.get_logger().info(f"coverage of {run.region} done: {c}/{n} cells driven ({c / n:.1%}), "
+                                   f"{run.driven:.1f} m")
             self._publish_progress()
 
     # ------------------------------------------------------------------ service
@@ -316,16 +297,11 @@ class CoverageNode(Node):
             return refuse(res.ERROR_START_BLOCKED, str(exc))
         except RkiError as exc:
             return refuse(res.ERROR_INVALID_INPUT, str(exc))
-        target = reachable(grid, grid.start_cell(start))
-        m = evaluate(plan, target)
-        unreachable = grid.n_free - int(np.count_nonzero(target))
-        self.run = {"region": req.region, "method": method, "plan": plan, "grid": grid, "pmap": pmap,
-                    "target": target, "metrics": m, "covered": np.zeros(grid.shape, dtype=bool),
-                    "state": CoverageProgress.STATE_RUNNING, "unreachable": unreachable, "driven": 0.0,
-                    "last": None, "n_b": np.zeros(grid.shape, dtype=np.int64),
-                    "n_f": np.zeros(grid.shape, dtype=np.int64), "replans": 0, "discovered": 0,
-                    "known": bool(req.known_map), "centres": grid.centres(), "found_points": set()}
-        msg = self._send_path(plan)
+        self.run = run = CoverageRun(req.region, method, grid, pmap, plan, start, bool(req.known_map),
+                                     RunConfig(reach_tolerance=p["reach_tolerance"],
+                                               waypoint_margin=p["waypoint_margin"], max_replans=p["max_replans"]))
+        m, unreachable = run.metrics, run.unreachable
+        msg = self._send_path()
         res.error_code = res.ERROR_NONE
         res.path = msg
         res.progress = self._progress()
@@ -341,13 +317,9 @@ class CoverageNode(Node):
             f"{m.turns} turns, {m.escapes} escapes{note}" + (", driving" if self.plan_pub else ""))
         return res
 
-    def _send_path(self, plan) -> Path:
-        """Publish the plan's driving waypoints (corner fills, pushed off the map's boundaries)."""
-        run = self.run
-        pts = plan_waypoints(plan, run["pmap"], margin=self.params["waypoint_margin"])
-        pts = self._keep_off_discovered(pts, run["grid"].robot_radius + self.params["waypoint_margin"])
-        run["waypoints"], run["next"], run["drive_index"] = pts, 1, 1
-        msg = path_msg(pts, self.params["frame_id"], self.get_clock().now().to_msg())
+    def _send_path(self) -> Path:
+        """Publish the run's driving waypoints (corner fills, pushed off the map's boundaries and found obstacles)."""
+        msg = path_msg(self.run.waypoints, self.params["frame_id"], self.get_clock().now().to_msg())
         self.path_pub.publish(msg)
         if self.plan_pub is not None:
             self.plan_pub.publish(msg)
@@ -357,7 +329,7 @@ class CoverageNode(Node):
         """direct_drive: follow the waypoints (turn on the spot, then straight) on the pose; stop when unsure."""
         run, p = self.run, self.params
         cmd = self._twist()
-        if run is None or run["state"] != CoverageProgress.STATE_RUNNING or self.pose is None:
+        if run is None or run.state != RUNNING or self.pose is None:
             self.cmd_pub.publish(cmd)
             return
         now = self.get_clock().now().nanoseconds * 1e-9   # sim time with use_sim_time, like the stamps
@@ -366,12 +338,12 @@ class CoverageNode(Node):
             self.cmd_pub.publish(cmd)
             return
         x, y, yaw = self.pose
-        wps = run["waypoints"]
-        k = min(run["drive_index"], len(wps) - 1)
+        wps = run.waypoints
+        k = min(run.drive_index, len(wps) - 1)
         gx, gy = wps[k]
         dist = math.hypot(gx - x, gy - y)
         if dist < 0.04:
-            run["drive_index"] += 1
+            run.drive_index += 1
             self.cmd_pub.publish(cmd)
             return
         err = (math.atan2(gy - y, gx - x) - yaw + math.pi) % (2 * math.pi) - math.pi
@@ -379,7 +351,7 @@ class CoverageNode(Node):
         if abs(err) > 0.15:
             cmd.angular.z = max(-p["omega_max"], min(p["omega_max"], 3.0 * err))
         elif gap < p["stop_distance"]:
-            grid = run["grid"]
+            grid = run.grid
             here = grid.cell_of((x, y))
             d = grid.robot_radius + max(gap, 0.0) + 0.05   # the obstacle; if still in this cell, the next one
             q = grid.cell_of((x + d * math.cos(yaw), y + d * math.sin(yaw)))
@@ -398,36 +370,15 @@ class CoverageNode(Node):
             cmd.angular.z = max(-p["omega_max"], min(p["omega_max"], 4.0 * err))
         self.cmd_pub.publish(cmd)
 
-    def _keep_off_discovered(self, pts: np.ndarray, need: float) -> np.ndarray:
-        """Push waypoints to ``need`` [m] from the obstacle points found in the scans (not in the map)."""
-        found = self.run["found_points"]
-        if not found or not len(pts):
-            return pts
-        obs = np.array(sorted(found), dtype=float) * FOUND_RES
-        pts = pts.copy()
-        for _ in range(4):
-            d = np.hypot(pts[:, None, 0] - obs[None, :, 0], pts[:, None, 1] - obs[None, :, 1])
-            k = np.argmin(d, axis=1)
-            dmin = d[np.arange(len(pts)), k]
-            low = dmin < need
-            if not np.any(low):
-                break
-            away = (pts[low] - obs[k[low]]) / np.maximum(dmin[low], 1e-9)[:, None]
-            pts[low] = obs[k[low]] + away * need
-        return pts
-
     def _on_scan(self, msg: LaserScan) -> None:
+        self.scans_received += 1
         run = self.run
-        if run is None or run["state"] != CoverageProgress.STATE_RUNNING or self.pose is None:
+        if run is None or run.state != RUNNING or self.pose is None:
             return
-        grid: CoverageGrid = run["grid"]
         at = self.history.at(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
         if at is None:   # no pose near the scan's stamp: placing it would invent obstacles
             return
         x, y, yaw, _ = at
-        cell = grid.cell_of((x, y))
-        if cell is None or grid.state[cell] != FREE:
-            return
         mx, my, myaw = self.params["laser_mount"]
         c, s_ = math.cos(yaw), math.sin(yaw)
         origin = (x + c * mx - s_ * my, y + s_ * mx + c * my)
@@ -435,35 +386,15 @@ class CoverageNode(Node):
         angles = yaw + myaw + msg.angle_min + msg.angle_increment * np.arange(len(ranges))
         with np.errstate(invalid="ignore"):
             ranges = np.where((ranges >= msg.range_min) & (ranges <= msg.range_max), ranges, np.inf)
-        # hits the room's map explains are no news (and a pose a little off would turn them into
-        # false obstacles next to the walls): only unexplained hits can block a cell
-        fin = np.isfinite(ranges)
-        ends = np.column_stack((origin[0] + ranges[fin] * np.cos(angles[fin]),
-                                origin[1] + ranges[fin] * np.sin(angles[fin])))
-        explained = np.zeros(len(ranges), dtype=bool)
-        explained[np.flatnonzero(fin)] = run["pmap"].clearance(ends) < EXPLAINED
-        ranges[explained] = np.nan
-        if self.cmd_pub is not None:   # direct drive: the nearest unexplained hit in front (+-40 deg)
-            rel = (angles[fin] - yaw + math.pi) % (2 * math.pi) - math.pi
-            front = ~explained[fin] & (np.abs(rel) < math.radians(40))
-            gap = float(np.min(ranges[np.flatnonzero(fin)][front])) - grid.robot_radius if np.any(front) else math.inf
-            self.ahead_blocked = gap
-        found = run["found_points"]
-        if len(found) < 20000:   # unexplained hits on a 5 cm raster: the waypoints keep off them
-            found.update(map(tuple, np.round(ends[~explained[fin]] / FOUND_RES).astype(int).tolist()))
         try:
-            reading = scan_reading(grid, cell, origin, angles, ranges)
+            result = run.on_scan(origin, (x, y, yaw), angles, ranges)
         except RkiError as exc:
             self.get_logger().warning(f"scan refused: {exc}", throttle_duration_sec=2.0)
             return
-        for q in reading.blocked:
-            run["n_b"][q] += 1
-        for q in reading.free:
-            run["n_f"][q] += 1
-        new = [q for q in reading.blocked if grid.state[q] == FREE and not run["covered"][q] and q != cell
-               and run["n_b"][q] >= 2 and run["n_b"][q] > run["n_f"][q]]
-        if new:
-            self._replan(new, cell)
+        if self.cmd_pub is not None and result.front_gap is not None:   # direct drive: stop for it
+            self.ahead_blocked = result.front_gap
+        if result.blocked:
+            self._replan(result.blocked, run.grid.cell_of((x, y)))
 
     def _on_avoidance(self, msg: AvoidanceState) -> None:
         """The navigator announces a blocked way: the cell where the obstacle is becomes blocked, replan."""
@@ -471,13 +402,13 @@ class CoverageNode(Node):
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
         if math.isfinite(msg.distance) and math.isfinite(msg.bearing):
             self.last_obstacle = (t, msg.distance, msg.bearing)
-        if run is None or run["state"] != CoverageProgress.STATE_RUNNING or not msg.blocked or self.pose is None:
+        if run is None or run.state != RUNNING or not msg.blocked or self.pose is None:
             return
         seen = self.last_obstacle
         if t - self.t_blocked_replan < 5.0 or seen is None or t - seen[0] > 10.0:
             return   # the obstacle was seen last more than 10 s ago: nothing to mark
         _, distance, bearing = seen
-        grid: CoverageGrid = run["grid"]
+        grid: CoverageGrid = run.grid
         x, y, yaw = self.pose
         here = grid.cell_of((x, y))
         reach = grid.robot_radius + max(0.0, distance) + 0.1
@@ -485,42 +416,24 @@ class CoverageNode(Node):
         if here is None or q is None or q == here or grid.state[q] != FREE or grid.state[here] != FREE:
             return
         self.t_blocked_replan = t
-        self.get_logger().warning(f"coverage of {run['region']}: the navigator reports the way blocked "
+        self.get_logger().warning(f"coverage of {run.region}: the navigator reports the way blocked "
                                   f"{distance:.2f} m ahead; cell {tuple(int(v) for v in q)} taken as blocked")
         self._replan([q], here)
 
     def _replan(self, cells: list, here) -> None:
         """Mark discovered cells blocked and plan the rest from the robot's cell, driven cells critical."""
         run = self.run
-        grid: CoverageGrid = run["grid"]
-        state = np.array(grid.state)
-        for q in cells:
-            state[q] = BLOCKED
-        state.setflags(write=False)
-        grid2 = CoverageGrid(grid.origin, grid.cell_size, grid.robot_radius, state, grid.region, grid.margin)
-        run["grid"] = grid2
-        run["discovered"] += len(cells)
-        run["target"] &= state == FREE
-        if run["replans"] >= self.params["max_replans"]:
-            self.get_logger().error(f"coverage of {run['region']}: {len(cells)} more cells found blocked after "
-                                    f"{run['replans']} replans; stopping")
-            run["state"] = CoverageProgress.STATE_FAILED
+        if not run.replan(cells, here):
+            self.get_logger().error(f"coverage of {run.region}: {len(cells)} more cells found blocked after "
+                                    f"{run.replans} replans; stopping")
             if self.plan_pub is not None:
                 self.plan_pub.publish(path_msg(np.array([self.pose[:2]]), self.params["frame_id"],
                                                self.get_clock().now().to_msg()))
             return
-        run["replans"] += 1
-        start = tuple(grid2.centre(here))
-        plan = henrich_graf.plan(grid2, start, covered=run["covered"])
-        target = reachable(grid2, here) | (run["covered"] & (state == FREE))
-        run["unreachable"] = grid2.n_free - int(np.count_nonzero(target))
-        run["plan"], run["target"] = plan, target
-        run["metrics"] = evaluate(plan, target)
-        self._send_path(plan)
-        self.get_logger().info(f"coverage of {run['region']}: obstacle found in cells "
-                               f"{[tuple(int(v) for v in q) for q in cells]}; replan {run['replans']}: "
-                               f"{len(plan.cells)} path cells, {int(np.count_nonzero(target & ~run['covered']))} "
-                               f"cells to go")
+        self._send_path()
+        self.get_logger().info(f"coverage of {run.region}: obstacle found in cells "
+                               f"{[tuple(int(v) for v in q) for q in cells]}; replan {run.replans}: "
+                               f"{len(run.plan.cells)} path cells, {run.cells_to_go} cells to go")
 
     def _start_point(self, grid: CoverageGrid, start, strict: bool) -> tuple[float, float]:
         """The start itself, or (not strict: the robot's own pose) the nearest FREE cell's centre."""
@@ -554,17 +467,17 @@ class CoverageNode(Node):
         if run is None:
             msg.state = CoverageProgress.STATE_IDLE
             return msg
-        m = run["metrics"]
-        msg.region = run["region"]
-        msg.state = run["state"]
-        msg.cells_reachable = int(m.reachable_cells)
-        msg.cells_covered = int(np.count_nonzero(run["covered"] & run["target"]))
-        msg.cells_blocked = int(np.count_nonzero(run["grid"].state == BLOCKED))   # mapped and discovered
-        msg.cells_unreachable = int(run["unreachable"])
+        m, n = run.metrics, run.counts()
+        msg.region = run.region
+        msg.state = STATES[run.state]
+        msg.cells_reachable = n["reachable"]
+        msg.cells_covered = n["covered"]
+        msg.cells_blocked = n["blocked"]   # mapped and discovered
+        msg.cells_unreachable = n["unreachable"]
         msg.fraction = msg.cells_covered / max(1, msg.cells_reachable)
         msg.escapes = int(m.escapes)
         msg.turns = int(m.turns)
-        msg.path_length = float(run["driven"])
+        msg.path_length = n["driven"]
         return msg
 
     def _publish_progress(self) -> None:

@@ -8,14 +8,15 @@
 * :mod:`.boundary` - the boundary pass: loops along the walls and every obstacle at
   clearance r + c that sweep the strip the cells leave out;
 * :mod:`.waypoints` - driving waypoints of a cell plan (corner fill, clearance);
-* :mod:`.metrics` - coverage, length ratio, repeats, turns, escapes, swept and sweepable area.
+* :mod:`.metrics` - coverage, length ratio, repeats, turns, escapes, swept and sweepable area;
+* :mod:`.run` - one run of a robot driving a plan: progress, obstacles judged in its scans, replans.
 
 A coverage run for a robot: ``henrich_graf.plan`` (cells), ``waypoints.plan_waypoints``
 (drive them), then ``boundary.boundary_pass`` from the last waypoint (drive the loops).
 """
 from __future__ import annotations
 
-from rki_mobile.core.coverage import boundary, boustrophedon, henrich_graf, metrics, waypoints
+from rki_mobile.core.coverage import boundary, boustrophedon, henrich_graf, metrics, run, waypoints
 from rki_mobile.core.coverage.boundary import BoundaryLoop, BoundaryPass, boundary_pass
 from rki_mobile.core.coverage.grid import (BLOCKED, FREE, OUTSIDE, CoverageGrid, EmptyRegion, RegionTooSmall,
                                            StartCellBlocked, build_grid, reachable)
@@ -27,5 +28,5 @@ from rki_mobile.core.coverage.waypoints import plan_waypoints
 __all__ = ["FREE", "BLOCKED", "OUTSIDE", "BoundaryLoop", "BoundaryPass", "CoverageGrid", "CoveragePlan",
            "CoverageMetrics", "Escape", "EmptyRegion", "RegionTooSmall", "SensorModel", "SensorReading",
            "StartCellBlocked", "boundary", "boundary_pass", "boustrophedon", "build_grid", "evaluate",
-           "henrich_graf", "metrics", "neighbour_sensor", "plan_waypoints", "reachable", "scan_reading",
+           "henrich_graf", "metrics", "neighbour_sensor", "plan_waypoints", "reachable", "run", "scan_reading",
            "scan_sensor", "waypoints"]
