@@ -30,7 +30,7 @@ import numpy as np
 REPO = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _png import Canvas, save_png  # noqa: E402
+from _png import Canvas, hstack, save_png  # noqa: E402
 from rki_manipulator.core.control import make_controller  # noqa: E402
 from rki_manipulator.core.kinematics import forward_kinematics_batch  # noqa: E402
 from rki_manipulator.core.model import load_robot  # noqa: E402
@@ -41,6 +41,7 @@ from rki_manipulator.core.safety import (  # noqa: E402
     SafetyMonitor,
     TimeScaledTrajectory,
 )
+from rki_manipulator.core.safety_zones import JobMode, SafeJob, Station, ZoneLayout, arm_half_width  # noqa: E402
 from rki_manipulator.core.trajectory import JointTrajectory, cartesian_to_joint, lecture_test_path, smooth_timing  # noqa: E402
 from rki_sim_bridge.arm_core.arm_sim import ArmSim, ArmSimConfig  # noqa: E402
 from rki_sim_bridge.arm_core.cell import PersonModel, RobotCell, SensorFault, Waypoint, build_cell  # noqa: E402
@@ -58,6 +59,13 @@ K_APPROACH = 1.6       # [m/s] approach speed of a walking person (ISO 13855)
 SETTLE = 0.05          # [s] allowance for the arm lagging its braking reference
 MOVING = 0.01          # [m/s] tool speed above which the arm counts as moving
 STANDSTILL = 0.01      # [m/s] tool speed below which the arm counts as standing still
+# Reactions (3) and (4): a second station on the far side of the robot, a sectorised working-area mat.
+STATION_B_DEG = 150.0  # [deg] joint-1 offset of station B (the same job turned about joint 1)
+OFFSET_RANGE_DEG = (0.0, 171.5)   # [deg] offsets of normal operation: A, the transfer, B, B's retreat to the limit
+SECTORS = 8            # angular sectors of 45 deg, centred at 0, 45, ... deg
+SECTOR_RADIUS = 1.6    # [m] inner radius of the sector mats; nearer the base: mat_work_core
+JOB = dict(reduced_override=0.2, transfer_speed=0.3, transfer_acceleration=0.5, avoid_angle=math.radians(25.0))
+WORK_MARGIN = 0.3      # [m] build_cell default: link thickness around the frames
 
 
 @dataclass
@@ -72,6 +80,7 @@ class Scenario:
     acks: tuple[float, ...] = ()                           # acknowledgement attempts [s]
     faults: tuple[SensorFault, ...] = ()
     expect: str = ''
+    zones: bool = False                                    # two stations, sector mats, SafeJob (reactions 3, 4)
 
     @property
     def healthy(self) -> bool:
@@ -147,6 +156,40 @@ def scenarios(cell: RobotCell) -> list[Scenario]:
     return s
 
 
+def zone_scenarios(cell: RobotCell) -> list[Scenario]:
+    """Scenarios of the reactions (3) and (4) on the two-station cell with sector mats."""
+    (x0, y_open), (x1, _) = cell.opening
+    xm = 0.5 * (x0 + x1)
+    out = (xm, y_open - 3.0)
+    door = (xm, y_open + 0.4)
+    fixture = (1.9, -1.2)          # beside station A, on mat_work_315, outside the working area
+    t0 = 0.5027
+    around = [Waypoint(2.6, 0.3, 1.0), Waypoint(1.6, 2.1, 1.0), Waypoint(0.2, 2.6, 1.0, 5.0),
+              Waypoint(1.6, 2.1, 1.0), Waypoint(2.6, 0.3, 1.0), Waypoint(*fixture, 1.0)]
+    return [
+        Scenario('distant_work', 'a person walks to a fixture beside station A and waits there; once the arm works '
+                 'at station B they walk into A\'s working area, stay 4 s and leave the cell', 56.0,
+                 [PersonModel(out, [Waypoint(*door, 1.4), Waypoint(*fixture, 1.4, 21.0),
+                                    Waypoint(1.75, -0.3, 1.0, 4.0), Waypoint(*fixture, 1.0),
+                                    Waypoint(*door, 1.4), Waypoint(*out, 1.4)], t0)],
+                 expect='reaction (4): controlled stop at A, turn away to station B, work there at reduced speed '
+                        'while the person is in A\'s area; back to A after they left', zones=True),
+        Scenario('avoid', 'as distant_work, but while the arm works at B the person walks around the robot to a point '
+                 'between A and B, stays 5 s, and walks back and out', 64.0,
+                 [PersonModel(out, [Waypoint(*door, 1.4), Waypoint(*fixture, 1.4, 20.0)] + around
+                              + [Waypoint(*door, 1.4), Waypoint(*out, 1.4)], t0)],
+                 expect='reaction (4) to B, then at B the person comes near: controlled stop; A is blocked, so '
+                        'reaction (3): turn away from the person to the joint limit, hold; back to B, then to A',
+                 zones=True),
+        Scenario('distant_unlocated', 'a sector mat behind the robot falls silent for 8 s while a person walks to the '
+                 'fixture beside station A', 22.0,
+                 [PersonModel(out, [Waypoint(*door, 1.4), Waypoint(*fixture, 1.4, 30.0)], t0)],
+                 faults=(SensorFault('mat_work_180', 'silent', 2.0, 10.0),),
+                 expect='position unknown: protective stop at A, no transfer and no avoidance while the sensor is '
+                        'silent; transfer to B once it reports again', zones=True),
+    ]
+
+
 def points_in_polygon(pts: np.ndarray, poly: np.ndarray) -> np.ndarray:
     """Vectorised even-odd test, pts (m, 2), poly (k, 2) -> bool (m,)."""
     x, y = pts[:, 0][:, None], pts[:, 1][:, None]
@@ -171,14 +214,20 @@ def path_distance(tool: np.ndarray, tau: np.ndarray, path: np.ndarray, window: i
     return np.min(np.linalg.norm(tool[:, None, :] - foot, axis=2), axis=1)
 
 
-def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d_prot: float) -> dict:
+def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d_prot: float,
+                 layout: Optional[ZoneLayout] = None) -> dict:
     n_steps = int(round(sc.duration / DT))
     sim = ArmSim(robot, SIM_CONFIG, q0=cycle.q[0], qd0=cycle.qd[0])
     ctrl = make_controller('axis_feedforward', robot, design_q=cycle.q[0])
     ctrl.check_trajectory(cycle)
     ctrl.reset()
     monitor = SafetyMonitor(SafetyConfig(cell.sensor_specs(), **SAFETY))
-    scaled = TimeScaledTrajectory(cycle, LIMITS, cyclic=True)
+    job = SafeJob(robot, cycle, layout, LIMITS, **JOB) if layout is not None else None
+    scaled = job.work if job is not None else TimeScaledTrajectory(cycle, LIMITS, cyclic=True)
+    modes = list(JobMode)
+    mode_rec = np.zeros(n_steps, dtype=int)                 # index into JobMode (WORK for the plain replay)
+    offset_rec = np.zeros(n_steps)
+    away_rec = np.zeros(n_steps, dtype=bool)                # working at a station other than home
     q_true = np.empty((n_steps, 6))
     q_ref = np.empty((n_steps, 6))
     s_rec, sd_rec, tau_rec = np.empty(n_steps), np.empty(n_steps), np.empty(n_steps)
@@ -204,7 +253,18 @@ def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d
             res = monitor.acknowledge(t)
             acks.append({'t_s': round(t, 3), 'accepted': res.accepted, 'reason': res.reason})
             state = monitor.update(t, readings)
-        ref = scaled.reference() if k == 0 else scaled.step(state.speed_override, DT, emergency=state.estop_latched)
+        if job is None:
+            ref = scaled.reference() if k == 0 else scaled.step(state.speed_override, DT, emergency=state.estop_latched)
+            act, st_reaction, st_reason, st_target = scaled, state.reaction, state.reason, state.speed_override
+        else:
+            ref = job.reference() if k == 0 else job.step(state, DT)
+            act, st_reaction, st_reason, st_target = job.active, job.status.reaction, job.status.reason, \
+                job.status.override
+            if k == 0:                                      # not stepped yet: the monitor's view
+                act, st_reaction, st_reason, st_target = job.work, state.reaction, state.reason, state.speed_override
+            mode_rec[k] = modes.index(job.status.mode if k else JobMode.WORK)
+            offset_rec[k] = job.offset
+            away_rec[k] = job.station is not None and job.station is not job.home
         safety_us.append((time.perf_counter() - t0) * 1e6)
         reading = sim.read_sensors()
         q_true[k] = sim.q
@@ -212,13 +272,15 @@ def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d
         sim.step(out.command, out.mode)
         sat += int(out.saturated)
         q_ref[k] = ref.q
-        s_rec[k], sd_rec[k], tau_rec[k] = scaled.override, scaled.override_rate, scaled.tau
-        level[k], target[k] = state.level, state.speed_override
-        hold_rec[k], estop_rec[k] = scaled.holding, state.estop_latched
+        s_rec[k], sd_rec[k], tau_rec[k] = act.override, act.override_rate, scaled.tau
+        level[k], target[k] = state.level, st_target
+        hold_rec[k], estop_rec[k] = act.holding, state.estop_latched
         if sc.persons:
             person[k] = sc.persons[0].position(t)
-        if not states or (state.reaction, state.level, state.stale, state.contradictions) != states[-1][1:5]:
-            states.append((k, state.reaction, state.level, state.stale, state.contradictions, state.reason))
+        key = (st_reaction, state.level, state.stale, state.contradictions, mode_rec[k], st_target)
+        if not states or key != states[-1][1:5] + states[-1][6:8]:
+            states.append((k, st_reaction, state.level, state.stale, state.contradictions, st_reason, mode_rec[k],
+                           st_target))
     wall = time.perf_counter() - wall
 
     tool = forward_kinematics_batch(robot, q_true)[:, :3, 3]
@@ -226,8 +288,14 @@ def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d
     speed = np.zeros(n_steps)
     speed[1:] = np.linalg.norm(np.diff(tool, axis=0), axis=1) / DT
     track = np.linalg.norm(tool - tool_ref, axis=1)
-    on_path = path_distance(tool, tau_rec, cycle.position)
-    slowed = s_rec < 1.0 - 1e-12
+    working = mode_rec == modes.index(JobMode.WORK)
+    rotating = (mode_rec == modes.index(JobMode.TRANSFER)) | (mode_rec == modes.index(JobMode.AVOID))
+    # the job at a station is the lecture path turned by the station offset: compare in the station's frame
+    c, sn = np.cos(-offset_rec), np.sin(-offset_rec)
+    tool_job = np.stack([c * tool[:, 0] - sn * tool[:, 1], sn * tool[:, 0] + c * tool[:, 1], tool[:, 2]], axis=1)
+    on_path = path_distance(tool_job, tau_rec, cycle.position)
+    holding_job = mode_rec == modes.index(JobMode.HOLD)
+    slowed = (s_rec < 1.0 - 1e-12) & (working | holding_job)
     # person ground truth
     has_p = bool(sc.persons)
     in_work = points_in_polygon(person, cell.working_area.array) if has_p else np.zeros(n_steps, dtype=bool)
@@ -239,11 +307,11 @@ def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d
 
     # stop / slow-down events: the override target drops
     events = []
-    for k in range(1, n_steps):
-        if target[k] < target[k - 1]:
+    for k in range(1, n_steps):      # (a change of the active motion - job, transfer, retreat - is no drop)
+        if target[k] < target[k - 1] and mode_rec[k] == mode_rec[k - 1]:
             events.append(k)
     ev_rows = []
-    false_stops = false_reductions = 0
+    false_stops = false_reductions = return_stops = 0
     for k in events:
         kind = 'stop' if target[k] == 0.0 else 'reduce'
         st = monitor_state_at(states, k)
@@ -267,14 +335,39 @@ def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d
         entering = has_p and any(c.interrupted(person[k], sc.persons[0].body_radius) for c in cell.curtains)
         at_fence = has_p and cell.fence.signed_distance(person[k]) < sc.persons[0].body_radius
         nobody_in_cell = not (has_p and (in_cell[k] or entering or at_fence))
-        if sc.healthy and nobody_in_cell and cause != 'estop':
+        if cause == 'return_home':
+            return_stops += 1
+        elif sc.healthy and nobody_in_cell and cause != 'estop':
             if kind == 'stop':
                 false_stops += 1
             else:
                 false_reductions += 1
         row['person_in_cell'] = not nobody_in_cell
         ev_rows.append(row)
-    nominal = ~slowed
+    nominal = ~slowed & ~rotating
+    zone_rows = {}
+    if job is not None:
+        vel = np.zeros((n_steps, 2))
+        vel[1:] = np.diff(tool[:, :2], axis=0) / DT
+        rel = tool[:, :2] - person
+        u = rel / np.maximum(np.linalg.norm(rel, axis=1), 1e-9)[:, None]
+        approach = -np.einsum('ij,ij->i', vel, u)                 # > 0: the arm moves towards the person
+        avoiding = mode_rec == modes.index(JobMode.AVOID)
+        rot_m = rotating & moving & in_cell
+        near = rot_m & (dist_xy < 2.0 * layout.clearance)
+        zone_rows = {
+            'transfers': job.transfers, 'retreats': job.retreats,
+            'time_distant_work_s': float(np.count_nonzero(working & away_rec & (s_rec > 0.0)) * DT),
+            'time_transfer_s': float(np.count_nonzero(mode_rec == modes.index(JobMode.TRANSFER)) * DT),
+            'time_avoid_s': float(np.count_nonzero(avoiding) * DT),
+            'min_distance_tool_person_rotation_m': float(dist_xy[rot_m].min()) if rot_m.any() else None,
+            'min_distance_tool_person_avoid_m': (float(dist_xy[avoiding & moving].min())
+                                                 if np.any(avoiding & moving) else None),
+            'robot_approach_speed_near_max_m_s': float(approach[near].max()) if near.any() else None,
+            'tracking_deviation_rotation_mm': float(track[rotating].max() * 1e3) if rotating.any() else None,
+            'return_stops': return_stops,
+            'avoid_distance_start_end_m': [[float(dist_xy[a]), float(dist_xy[b - 1])] for a, b in _runs(avoiding)],
+        }
     return {
         'name': sc.name, 'description': sc.description, 'expect': sc.expect, 'duration_s': sc.duration,
         'healthy_sensors': sc.healthy,
@@ -296,10 +389,18 @@ def run_scenario(robot, cycle: JointTrajectory, cell: RobotCell, sc: Scenario, d
         'safety_step_us_median': float(np.median(safety_us)),
         'safety_step_us_p99': float(np.percentile(safety_us, 99)),
         'wall_s': wall,
-        'state_changes': [{'t_s': round(st[0] * DT, 3), 'level': st[2], 'reaction': Reaction(st[1]).name,
-                           'reason': st[5]} for st in states],
-        '_trace': {'person': person, 'tool': tool},
+        'state_changes': [dict({'t_s': round(st[0] * DT, 3), 'level': st[2], 'reaction': Reaction(st[1]).name,
+                                'reason': st[5]}, **({'mode': modes[st[6]].value} if job is not None else {}))
+                          for st in states],
+        **zone_rows,
+        '_trace': {'person': person, 'tool': tool, 'zones': job is not None},
     }
+
+
+def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
+    """(start, end) index pairs of the True runs of a boolean array."""
+    d = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+    return list(zip(np.flatnonzero(d == 1), np.flatnonzero(d == -1)))
 
 
 def monitor_state_at(states: list, k: int) -> tuple:
@@ -322,23 +423,44 @@ def classify_cause(cell: RobotCell, sc: Scenario, st: tuple, k: int, estop: bool
         return 'silent_sensor', None if fault is None else int(round(fault.t_start / DT))
     if any('no sensor reports' in c for c in st[4]):
         return 'contradiction_unlocated', None
+    if 'to return to station' in st[5]:
+        return 'return_home', None
     names = [n for n in cell.sensor_names if n in st[5]]
-    # physical event: walk back until the triggering sensor is physically inactive
-    j = k
-    while j > 0 and j > k - 200:
-        raw = cell.raw_states(sc.persons, (j - 1) * DT, sc.estop_pressed((j - 1) * DT))
-        if not any(raw.get(n, False) for n in names):
-            break
-        j -= 1
+    # physical event: walk back until the triggering sensor is physically inactive; with several named sensors
+    # (occupied sectors) the one that became active last triggered (the others were active > 200 ms before)
+    onsets = []
+    for n in names:
+        j = k
+        while j > 0 and j > k - 200:
+            raw = cell.raw_states(sc.persons, (j - 1) * DT, sc.estop_pressed((j - 1) * DT))
+            if not raw.get(n, False):
+                onsets.append(j)
+                break
+            j -= 1
+    j = max(onsets) if onsets else max(k - 200, 0)
     return 'intrusion' + (' (contradiction)' if st[4] else ''), j
 
 
-def draw(cell: RobotCell, cycle: JointTrajectory, traces: dict, path: Path) -> None:
+def draw(cell: RobotCell, cycle: JointTrajectory, traces: dict, path: Path, zcell: Optional[RobotCell] = None,
+         layout: Optional[ZoneLayout] = None) -> None:
+    left = draw_panel(cell, cycle, {k: v for k, v in traces.items() if not v.get('zones')})
+    if zcell is None or not any(v.get('zones') for v in traces.values()):
+        save_png(path, left)
+        return
+    right = draw_panel(zcell, cycle, {k: v for k, v in traces.items() if v.get('zones')}, layout)
+    save_png(path, hstack([left, right]))
+
+
+def draw_panel(cell: RobotCell, cycle: JointTrajectory, traces: dict, layout: Optional[ZoneLayout] = None):
     half = float(cell.fence.array[:, 0].max())
     cv = Canvas((-half - 1.5, -half - 3.5, half + 1.5, half + 1.0), width=720)
     cv.polygon(cell.fence.array, (232, 232, 232))                       # cell mat
-    guard = next(m for m in cell.mats if m.name == 'mat_work').polygon.array
-    cv.polygon(guard, (255, 214, 170))                                  # working-area mat (level 3)
+    work_mats = [m for m in cell.mats if m.zone.name == 'WORKING']
+    for i, m in enumerate(work_mats):                                   # working-area mat(s) (level 3)
+        if m.sector:
+            cv.polygon(m.polygon.array, (255, 214, 170) if i % 2 else (255, 226, 196))
+        else:
+            cv.polygon(m.polygon.array, (250, 196, 150) if len(work_mats) > 1 else (255, 214, 170))
     cv.polygon(cell.working_area.array, (255, 170, 120))                # working area
     outer = next(m for m in cell.mats if m.name == 'mat_outer').polygon.array
     cv.polygon(outer, (255, 245, 170))                                  # outer mat (level 1)
@@ -353,7 +475,17 @@ def draw(cell: RobotCell, cycle: JointTrajectory, traces: dict, path: Path) -> N
     ex, ey = cell.estop_position
     cv.polygon(np.array([[ex - .12, ey - .12], [ex + .12, ey - .12], [ex + .12, ey + .12], [ex - .12, ey + .12]]),
                (220, 0, 0))
+    for m in work_mats:                                                 # sector edges
+        if m.span is not None:
+            for a in m.span:
+                d = np.array([math.cos(a), math.sin(a)])
+                cv.line(cell.sector_radius * d, 3.3 * d, (150, 110, 80), 1)
     cv.polyline(cycle.position[::5, :2], (0, 70, 200), 2)             # tool path
+    if layout is not None:
+        for st in layout.stations[1:]:
+            c, sn = math.cos(st.offset), math.sin(st.offset)
+            p = cycle.position[::5, :2]
+            cv.polyline(np.stack([c * p[:, 0] - sn * p[:, 1], sn * p[:, 0] + c * p[:, 1]], 1), (130, 0, 160), 2)
     colors = [(0, 150, 0), (150, 0, 150), (0, 150, 150), (160, 90, 0), (90, 90, 200), (200, 0, 90)]
     i = 0
     for name, tr in traces.items():
@@ -364,7 +496,24 @@ def draw(cell: RobotCell, cycle: JointTrajectory, traces: dict, path: Path) -> N
         i += 1
     base = np.array([[-.15, -.15], [.15, -.15], [.15, .15], [-.15, .15]])
     cv.polygon(base, (0, 0, 0))
-    save_png(path, cv.img)
+    return cv.img
+
+
+def zone_cell(robot, cycle: JointTrajectory, d_prot: float, foot_radius: float = 0.1) -> tuple[RobotCell, ZoneLayout]:
+    """The cell of the two-station job with sector mats, and its ZoneLayout.
+
+    The working area covers the job at every joint-1 offset of normal operation
+    (station A at 0, the transfer, station B, B's retreat to the joint limit).
+    """
+    lo, hi = (math.radians(x) for x in OFFSET_RANGE_DEG)
+    offsets = np.append(np.arange(lo, hi, math.radians(3.0)), hi)
+    base = cycle.q[::40]
+    qs = np.concatenate([base + np.outer(np.ones(len(base)), [o, 0.0, 0.0, 0.0, 0.0, 0.0]) for o in offsets])
+    cell = build_cell(robot, qs, work_margin=WORK_MARGIN, sectors=SECTORS, sector_radius=SECTOR_RADIUS,
+                      sector_start=-math.pi / SECTORS)
+    layout = ZoneLayout(cell.sectors(), (Station('A', 0.0), Station('B', math.radians(STATION_B_DEG))),
+                        SECTOR_RADIUS, d_prot + WORK_MARGIN + foot_radius, (lo, hi), arm_half_width(robot, cycle.q[::20]))
+    return cell, layout
 
 
 def main() -> int:
@@ -383,9 +532,13 @@ def main() -> int:
     control = json.loads((RESULTS / 'control.json').read_text())
     ref_dev = float(control['structures']['axis_feedforward']['max_mm'])
 
+    zcell, layout = zone_cell(robot, cycle, d_prot)
+    only = set(sys.argv[1:])
     rows, traces = [], {}
-    for sc in scenarios(cell):
-        row = run_scenario(robot, cycle, cell, sc, d_prot)
+    for sc in scenarios(cell) + zone_scenarios(zcell):
+        if only and sc.name not in only:
+            continue
+        row = run_scenario(robot, cycle, zcell if sc.zones else cell, sc, d_prot, layout if sc.zones else None)
         traces[sc.name] = row.pop('_trace')
         rows.append(row)
 
@@ -401,6 +554,24 @@ def main() -> int:
     violations = sum(r['violations'] for r in rows)
     false_stops = sum(r['false_stops'] for r in rows)
     stop_latency = max(intrusion_lat) if intrusion_lat else None
+    zrows = [r for r in rows if 'transfers' in r]
+
+    def _vals(key):
+        return [r[key] for r in zrows if r.get(key) is not None]
+    approach = _vals('robot_approach_speed_near_max_m_s')
+    reactions_34 = {
+        'scenarios': [r['name'] for r in zrows],
+        'time_distant_work_s': sum(_vals('time_distant_work_s')),
+        'time_distant_work_s_per_scenario': {r['name']: r['time_distant_work_s'] for r in zrows},
+        'transfers': sum(_vals('transfers')), 'retreats': sum(_vals('retreats')),
+        'min_distance_tool_person_rotation_m': min(_vals('min_distance_tool_person_rotation_m'), default=None),
+        'min_distance_tool_person_avoid_m': min(_vals('min_distance_tool_person_avoid_m'), default=None),
+        'avoid_distance_start_end_m': [x for r in zrows for x in r['avoid_distance_start_end_m']],
+        'robot_approach_speed_near_max_m_s': max(approach) if approach else None,
+        'tracking_deviation_rotation_mm': max(_vals('tracking_deviation_rotation_mm'), default=None),
+        'return_stops': sum(_vals('return_stops')),
+        'clearance_m': layout.clearance, 'min_gap_deg': math.degrees(layout.min_gap),
+    }
     targets = {'violations': 0, 'stop_latency_ms_max': 10.0, 'path_deviation_under_override_mm_max': ref_dev,
                'false_stops': 0}
     result = {
@@ -416,6 +587,7 @@ def main() -> int:
         'false_stops': false_stops,
         'false_reductions': sum(r['false_reductions'] for r in rows),
         'protective_distance_m': d_prot,
+        'reactions_3_4': reactions_34,
         'targets': targets,
         'targets_met': {
             'violations': violations == 0,
@@ -423,6 +595,11 @@ def main() -> int:
             'path_deviation_under_override_mm': path_dev <= ref_dev,
             'tracking_deviation_under_override_mm (stricter, same measure as control.json)': track_dev <= ref_dev,
             'false_stops': false_stops == 0,
+            'reaction_4_distant_work_done (time_distant_work_s > 0)': reactions_34['time_distant_work_s'] > 0.0,
+            'reaction_3_avoidance_done (retreats > 0)': reactions_34['retreats'] > 0,
+            'rotations_never_approach_a_near_person (robot_approach_speed_near_max_m_s <= 0.01)':
+                reactions_34['robot_approach_speed_near_max_m_s'] is not None
+                and reactions_34['robot_approach_speed_near_max_m_s'] <= 0.01,
         },
         'meta': {
             'command': '.venv/bin/python bench/safety.py',
@@ -467,7 +644,10 @@ def main() -> int:
                             'are fail-safe by design and listed per scenario'),
             'estop': ('NOT-AUS = stop category 1 in spirit: fastest controlled stop along the path, then the position '
                       'hold (brakes/drive power-off are not modelled); latched until acknowledged'),
-            'png': ('bench/results/safety.png: grey = cell mat inside the fence, light orange = working-area mat '
+            'png': ('bench/results/safety.png, left panel: the single-station cell of the first scenarios; right '
+                    'panel: the two-station cell (zones = true) with the sector mats (alternating light orange '
+                    'shades, thin lines = sector edges), the core mat (darker), station B\'s path (purple) and the '
+                    'walks of the zone scenarios. Colours: grey = cell mat inside the fence, light orange = working-area mat '
                     '(level 3), orange = working area, yellow = outer mat, grey circle = full motion area, black = '
                     'fence, red line = light curtain in the opening, red square = NOT-AUS, blue = tool path, coloured '
                     'polylines = the persons\' walks (one per scenario with a person), black square = robot base'),
@@ -475,12 +655,46 @@ def main() -> int:
                                '(median, p99 per scenario); the machine is shared, so p99 contains scheduling noise'),
             'person_in_cell': ('ground truth at the event: the person centre inside the fence, or the body disc touching the '
                                'curtain or reaching over the fence line'),
+            'zones': {
+                'cell': ('scenarios with zones = true run on a second cell: the job at station A (offset 0) and '
+                         f'station B (joint 1 turned by {STATION_B_DEG} deg, the far side of the robot); working area = '
+                         f'the job at every joint-1 offset in {list(OFFSET_RANGE_DEG)} deg (A, the transfer, B and '
+                         f'B\'s retreat to the joint limit), widened by {WORK_MARGIN} m; mat_work split into '
+                         f'{SECTORS} sector mats of {360 // SECTORS} deg beyond {SECTOR_RADIUS} m of the base axis '
+                         '(mat_work_<centre deg>) and mat_work_core nearer the base (no sector: position unknown)'),
+                'working_area_m2': zcell.working_area.area,
+                'sectors': [m.name for m in zcell.mats if m.sector],
+                'layout': {'stations_deg': {st.name: math.degrees(st.offset) for st in layout.stations},
+                           'sector_radius_m': layout.sector_radius,
+                           'clearance_m': f'd_p + link margin + foot radius = {d_prot:.3f} + {WORK_MARGIN} + 0.1 = '
+                                          f'{layout.clearance:.3f}',
+                           'min_gap_deg': (f'asin(clearance / sector_radius) = {math.degrees(layout.min_gap):.1f}: the '
+                                           'angular gap between the arm and an occupied sector that keeps the floor '
+                                           'distance >= clearance'),
+                           'arm_half_width_deg': math.degrees(layout.arm_half_width),
+                           'offset_range_deg': list(OFFSET_RANGE_DEG)},
+                'job': {k: (math.degrees(v) if k == 'avoid_angle' else v) for k, v in JOB.items()},
+                'time_distant_work_s': ('steps in which the job runs (override > 0) at a station other than the home '
+                                        'station A'),
+                'min_distance_tool_person_rotation_m': ('min horizontal flange-person distance while the arm turns '
+                                                        '(transfer or retreat) and moves faster than 0.01 m/s'),
+                'robot_approach_speed_near_max_m_s': ('max over transfer/retreat steps with the person within 2 x '
+                                                      'clearance of the flange of -v_flange . u, u the unit vector '
+                                                      'person -> flange: > 0 would mean the arm moves towards the '
+                                                      'person (their own walking is not counted)'),
+                'avoid_distance_start_end_m': 'flange-person distance at the start and the end of every retreat',
+                'events': ('override drops within one motion (a change between job, transfer and retreat is no '
+                           'drop); a stop at B to return to A (cause return_home, the person has left) is a planned '
+                           'stop of reaction (4), counted as return_stops, not as a false stop'),
+                'path_deviation': ('work and hold steps only: the flange, turned back by the station offset, against '
+                                   'the lecture path; the rotations are reported as tracking_deviation_rotation_mm'),
+            },
             'python': sys.version.split()[0], 'numpy': np.__version__, 'platform': platform.platform(),
         },
     }
     RESULTS.mkdir(parents=True, exist_ok=True)
     (RESULTS / 'safety.json').write_text(json.dumps(result, indent=2, default=_json) + '\n')
-    draw(cell, cycle, traces, RESULTS / 'safety.png')
+    draw(cell, cycle, traces, RESULTS / 'safety.png', zcell, layout)
 
     print(f'kr160 axis_feedforward, cell {2 * cell.fence.array[:, 0].max():.2f} m square, reach '
           f'{cell.motion_radius:.3f} m, protective distance {d_prot:.3f} m')
@@ -507,6 +721,7 @@ def main() -> int:
                 print(f'  {r["name"]} ack t={a["t_s"]} s: {a["reason"]}')
         if r['contradictions_reported'] or r['stale_reported']:
             print(f'  {r["name"]}: stale {r["stale_reported"]}, contradictions {len(r["contradictions_reported"])}')
+    print(f'reactions (3), (4): {json.dumps({k: v for k, v in reactions_34.items() if k != "scenarios"})}')
     print(f'targets met: {result["targets_met"]}')
     print(f'wrote {RESULTS / "safety.json"} and safety.png')
     return 0

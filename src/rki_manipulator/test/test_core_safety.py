@@ -298,3 +298,229 @@ def test_reduced_override_outside_unit_interval_is_refused() -> None:
     with pytest.raises(InvalidInput, match='reduced_override'):
         SafetyConfig(SENSORS, reduced_override=0.0)
     assert math.isclose(SafetyConfig(SENSORS, reduced_override=1.0).reduced_override, 1.0)
+
+
+# ---------------------------------------------------------------- sectors, reactions (3) and (4)
+
+from rki_manipulator.core.safety import SafetyState  # noqa: E402
+from rki_manipulator.core.safety_zones import (  # noqa: E402
+    JobMode,
+    SafeJob,
+    Sector,
+    Station,
+    ZoneLayout,
+    recedes,
+    span_gap,
+    supervise,
+)
+
+SECTOR_SENSORS = (
+    SensorSpec('curtain', SensorKind.LIGHT_CURTAIN, Zone.CELL),
+    SensorSpec('mat_cell', SensorKind.PRESSURE_MAT, Zone.CELL),
+    SensorSpec('mat_core', SensorKind.PRESSURE_MAT, Zone.WORKING),
+    SensorSpec('mat_e', SensorKind.PRESSURE_MAT, Zone.WORKING, 's_e'),
+    SensorSpec('mat_w', SensorKind.PRESSURE_MAT, Zone.WORKING, 's_w'),
+    SensorSpec('estop', SensorKind.EMERGENCY_STOP, Zone.OUTER),
+)
+
+
+def sector_run(monitor, t0, t1, *active, skip=()):
+    state = None
+    for k in range(int(round((t1 - t0) / DT)) + 1):
+        t = t0 + k * DT
+        state = monitor.update(t, [SensorReading(s.name, s.name in active, t) for s in SECTOR_SENSORS
+                                   if s.name not in skip])
+    return state
+
+
+def test_sector_mats_localise_the_person_and_are_held_for_the_resume_delay() -> None:
+    """occupied names the pressed sectors and keeps them for resume_delay; a mat without a sector or a silent
+    sensor makes the position unknown (located False)."""
+    mon = SafetyMonitor(SafetyConfig(SECTOR_SENSORS, resume_delay=0.5))
+    sector_run(mon, 0.0, 0.05, 'curtain')
+    st = sector_run(mon, 0.051, 0.2, 'mat_e')
+    assert st.level == 3 and st.occupied == ('s_e',) and st.located
+    st = sector_run(mon, 0.201, 0.5, 'mat_cell')
+    assert st.occupied == ('s_e',), 'held within resume_delay'
+    st = sector_run(mon, 0.501, 0.9, 'mat_cell')
+    assert st.occupied == () and st.level == 2
+    st = sector_run(mon, 0.901, 1.0, 'mat_w', 'mat_core')
+    assert st.occupied == ('s_w',) and not st.located
+    st = sector_run(mon, 1.001, 1.2, 'mat_w', skip=('mat_cell',))
+    assert not st.located and 'mat_cell' in st.stale
+
+
+def test_sector_only_for_working_zone_sensors() -> None:
+    """A sector on a CELL mat or a NOT-AUS is refused with the sensor named."""
+    with pytest.raises(InvalidInput, match='mat_x'):
+        SensorSpec('mat_x', SensorKind.PRESSURE_MAT, Zone.CELL, 's1')
+    with pytest.raises(InvalidInput, match='stop'):
+        SensorSpec('stop', SensorKind.EMERGENCY_STOP, Zone.WORKING, 's1')
+
+
+def test_span_gap_and_receding_on_the_circle() -> None:
+    """Gaps wrap around the circle; turning recedes only from a sector behind the arm within half a turn."""
+    r = math.radians
+    assert math.isclose(span_gap((r(-10), r(10)), (r(20), r(40))), r(10))
+    assert math.isclose(span_gap((r(170), r(180)), (r(-170), r(-160))), r(10))
+    assert span_gap((r(0), r(30)), (r(20), r(40))) == 0.0
+    arm, behind = (r(-5), r(5)), (r(-60), r(-20))
+    assert recedes(arm, behind, +1) and not recedes(arm, behind, -1)
+    assert not recedes((r(-5), r(5)), (r(-3), r(30)), +1)         # overlapping: some points lie ahead
+    assert recedes((r(0), r(0)), (r(-170), r(-100)), +1)
+    assert not recedes((r(0), r(0)), (r(-190), r(-120)), +1)      # partly more than half a turn behind
+
+
+def _state(level=3, occupied=(), located=True, estop=False, t=1.0):
+    reaction = {0: Reaction.NONE, 1: Reaction.WARNING, 2: Reaction.REDUCED_SPEED, 3: Reaction.PROTECTIVE_STOP}[level]
+    override = {0: 1.0, 1: 1.0, 2: 0.2, 3: 0.0}[level]
+    if estop:
+        reaction, override = Reaction.SHUTDOWN, 0.0
+    return SafetyState(t, level, level, reaction, override, estop, (), (), (), f'level {level}', tuple(occupied),
+                       located)
+
+
+def _sectors():
+    w = math.radians(45.0)
+    return tuple(Sector(f's{k * 45:03d}', -w / 2 + k * w, w / 2 + k * w) for k in range(8))
+
+
+@pytest.fixture(scope='module')
+def station_job(kr160):
+    """A short cyclic job: joint 1 swings +-10 deg and back (rest to rest)."""
+    q0 = np.array([0.0, 0.3, 0.2, 0.0, 0.8, 0.0])
+    a = quintic_joint_move(kr160, q0 - [0.17, 0, 0, 0, 0, 0], q0 + [0.17, 0, 0, 0, 0, 0], 1.0)
+    b = quintic_joint_move(kr160, q0 + [0.17, 0, 0, 0, 0, 0], q0 - [0.17, 0, 0, 0, 0, 0], 1.0)
+    from rki_manipulator.core.trajectory import JointTrajectory
+    q = np.vstack([a.q, b.q[1:]])
+    m = q.shape[0]
+    return JointTrajectory(a.dt, np.arange(m) * a.dt, q, np.vstack([a.qd, b.qd[1:]]), np.vstack([a.qdd, b.qdd[1:]]))
+
+
+@pytest.fixture()
+def layout():
+    return ZoneLayout(_sectors(), (Station('A', 0.0), Station('B', math.radians(150.0))), 1.6, 1.19,
+                      (0.0, math.radians(170.0)))
+
+
+def drive(job, state, seconds):
+    refs = []
+    for _ in range(int(round(seconds / DT))):
+        refs.append(job.step(state, DT))
+    return refs
+
+
+def test_person_near_station_a_moves_the_work_to_station_b(kr160, station_job, layout) -> None:
+    """Reaction (4): stop on the path at A, a pure joint-1 rotation to B (tool speed bounded, other joints held),
+    then the job at B at reduced speed; when the person has left, back to A."""
+    job = SafeJob(kr160, station_job, layout, transfer_speed=0.5)
+    drive(job, _state(0), 0.3)
+    assert job.status.reaction is Reaction.NONE and job.station.name == 'A'
+    near_a = _state(3, ('s315',))
+    refs = drive(job, near_a, 0.5)
+    assert job.mode is JobMode.TRANSFER and job.status.reaction is Reaction.WORK_DISTANT and job.status.target == 'B'
+    q_held = refs[-1].q
+    refs = []
+    while job.mode is JobMode.TRANSFER and len(refs) < 20000:
+        refs.append(job.step(near_a, DT))
+    q = np.array([r.q for r in refs])
+    assert np.max(np.abs(q[:, 1:] - q_held[1:])) < 1e-12, 'the transfer turns joint 1 only'
+    assert np.all(np.diff(q[:, 0]) >= -1e-12), 'it turns away from sector s315, never back'
+    from rki_manipulator.core.kinematics import frame_transforms
+    radius = np.max(np.hypot(*frame_transforms(kr160, q_held)[:, :2, 3].T))
+    assert np.max(np.abs([r.qd[0] for r in refs])) * radius <= 0.5 * 1.001
+    assert job.station.name == 'B' and job.mode is JobMode.WORK
+    drive(job, near_a, 1.0)
+    assert job.status.reaction is Reaction.WORK_DISTANT and job.status.override == pytest.approx(0.2)
+    drive(job, _state(2), 15.0)
+    assert job.station.name == 'A' and job.mode is JobMode.WORK and job.transfers == 2
+
+
+def test_unknown_position_gives_no_distant_work_and_no_avoidance(kr160, station_job, layout) -> None:
+    """Level 3 not located (core mat, silent sensor): controlled stop and hold at A, no transfer."""
+    job = SafeJob(kr160, station_job, layout)
+    drive(job, _state(0), 0.3)
+    drive(job, _state(3, ('s315',), located=False), 2.0)
+    assert job.mode is JobMode.HOLD and job.status.reaction is Reaction.PROTECTIVE_STOP and job.transfers == 0
+    assert 'unknown' in job.status.reason
+    drive(job, _state(3, ('s_nowhere',)), 1.0)
+    assert job.mode is JobMode.HOLD and 'no geometry' in job.status.reason
+
+
+def test_blocked_station_b_makes_the_arm_turn_away_and_hold(kr160, station_job, layout) -> None:
+    """Reaction (3): B is near a second person, so the arm at A turns away from the person at s045 (clockwise,
+    within offset_range), increases the angular gap, then holds."""
+    lay = ZoneLayout(layout.sectors, layout.stations, 1.6, 1.19, (math.radians(-30.0), math.radians(170.0)))
+    job = SafeJob(kr160, station_job, lay, avoid_angle=math.radians(20.0))
+    drive(job, _state(0), 0.3)
+    st = _state(3, ('s045', 's135'))
+    drive(job, st, 0.6)
+    assert job.mode is JobMode.AVOID and job.status.reaction is Reaction.AVOID
+    q1_start = job.q1
+    refs = drive(job, st, 10.0)
+    assert job.mode is JobMode.HOLD and job.status.reaction is Reaction.AVOID and job.retreats >= 1
+    q1 = np.array([r.q[0] for r in refs])
+    assert np.all(np.diff(q1) <= 1e-12), 'never turns back towards the person'
+    assert q1_start - q1[-1] >= math.radians(20.0) - 1e-9
+    assert job.offset == pytest.approx(math.radians(-30.0)), 'the retreats stop at the end of offset_range'
+    drive(job, st, 2.0)
+    assert job.retreats == 2 and job.mode is JobMode.HOLD
+
+
+def test_avoidance_refused_when_turning_would_approach_another_person(kr160, station_job, layout) -> None:
+    """Persons on both sides of the arm and no room: plain protective stop (hold), the refusal is named."""
+    job = SafeJob(kr160, station_job, layout)
+    drive(job, _state(0), 0.3)
+    drive(job, _state(3, ('s045', 's315')), 1.0)
+    assert job.mode is JobMode.HOLD and job.status.reaction is Reaction.PROTECTIVE_STOP and job.retreats == 0
+    assert 'closer than' in job.status.reason or 'room' in job.status.reason
+
+
+def test_transfer_stops_when_its_route_is_blocked(kr160, station_job, layout) -> None:
+    """A person appearing ahead of the transfer stops it along the rotation (controlled, then hold)."""
+    job = SafeJob(kr160, station_job, layout, transfer_speed=0.5)
+    drive(job, _state(0), 0.3)
+    drive(job, _state(3, ('s315',)), 3.0)
+    assert job.mode is JobMode.TRANSFER
+    refs = drive(job, _state(3, ('s315', 's090')), 2.0)
+    assert job.mode is JobMode.HOLD and not refs[-1].qd.any()
+    assert job.station is None
+
+
+def test_estop_stops_the_transfer_fastest(kr160, station_job, layout) -> None:
+    """The NOT-AUS during a transfer brings the rotation to rest and reports SHUTDOWN."""
+    job = SafeJob(kr160, station_job, layout)
+    drive(job, _state(0), 0.3)
+    drive(job, _state(3, ('s315',)), 3.0)
+    drive(job, _state(3, ('s315',), estop=True), 1.0)
+    assert job.status.reaction is Reaction.SHUTDOWN and job.mode is JobMode.HOLD
+
+
+def test_zone_layout_and_job_refuse_bad_input(kr160, station_job, layout) -> None:
+    """Clearance beyond the sector radius, a station outside offset_range, NaN, an unknown start station."""
+    with pytest.raises(InvalidInput, match='clearance'):
+        ZoneLayout(_sectors(), layout.stations, 1.0, 1.2, (0.0, 3.0))
+    with pytest.raises(InvalidInput, match='outside offset_range'):
+        ZoneLayout(_sectors(), (Station('A', 0.0), Station('C', 3.0)), 1.6, 1.19, (0.0, 2.0))
+    with pytest.raises(InvalidInput, match='offset'):
+        Station('A', float('nan'))
+    with pytest.raises(InvalidInput, match="unknown station 'Z'"):
+        SafeJob(kr160, station_job, layout, start_station='Z')
+    with pytest.raises(InvalidInput, match='joint-1 limits'):
+        SafeJob(kr160, station_job, ZoneLayout(_sectors(), (Station('A', 0.0),), 1.6, 1.19, (0.0, math.radians(184))))
+    job = SafeJob(kr160, station_job, layout)
+    with pytest.raises(InvalidInput, match='dt'):
+        job.step(_state(0), float('nan'))
+
+
+def test_supervise_keeps_a_distant_arm_working_and_stops_a_near_one(layout) -> None:
+    """supervise(): person far from the arm's station -> WORK_DISTANT at reduced speed; near, unknown pose or
+    unlocated -> the monitor's protective stop."""
+    span = (math.radians(-13.5), math.radians(13.5))
+    b = math.radians(150.0)
+    assert supervise(layout, span, _state(3, ('s315',)), b)[:2] == (Reaction.WORK_DISTANT, 0.2)
+    assert supervise(layout, span, _state(3, ('s315',)), 0.0)[:2] == (Reaction.PROTECTIVE_STOP, 0.0)
+    assert supervise(layout, span, _state(3, ('s315',)), float('nan'))[1] == 0.0
+    assert supervise(layout, span, _state(3, ('s315',), located=False), b)[1] == 0.0
+    assert supervise(layout, span, _state(3, ('s315',)), math.radians(80.0))[1] == 0.0     # between stations
+    assert supervise(layout, span, _state(2), 0.0)[:2] == (Reaction.REDUCED_SPEED, 0.2)

@@ -93,3 +93,76 @@ def test_bad_sensor_configuration_stops_start_up(rclpy_context):
     from rclpy.parameter import Parameter
     with pytest.raises(ValueError, match="equal lengths"):
         SafetyNode(context=rclpy_context, parameter_overrides=[Parameter("sensor_kinds", value=["estop"])])
+
+
+ZNAMES = ["curtain_opening", "mat_outer", "mat_cell", "mat_work_core", "mat_work_000", "mat_work_315", "estop"]
+
+
+def zone_params(**over):
+    from rclpy.parameter import Parameter
+    values = dict(use_sim_time=True, distant_work=True, sensor_names=ZNAMES,
+                  sensor_kinds=["light_curtain"] + ["pressure_mat"] * 5 + ["estop"],
+                  sensor_zones=["cell", "outer", "cell", "working", "working", "working", "cell"],
+                  sector_sensors=["mat_work_000", "mat_work_315"], sector_spans_deg=[-22.5, 22.5, 292.5, 337.5])
+    values.update(over)
+    return [Parameter(k, value=v) for k, v in values.items()]
+
+
+@pytest.fixture
+def zone_cell(rclpy_context, spin_until):
+    from sensor_msgs.msg import JointState
+    node = SafetyNode(context=rclpy_context, parameter_overrides=zone_params())
+    probe = Node("probe", context=rclpy_context)
+    states: list[SafetyState] = []
+    probe.create_subscription(SafetyState, "safety_state", states.append, RELIABLE)
+    pub = probe.create_publisher(SafetySensors, "safety_sensors", RELIABLE)
+    jpub = probe.create_publisher(JointState, "joint_states", RELIABLE)
+    assert spin_until([node, probe], lambda: pub.get_subscription_count() > 0 and jpub.get_subscription_count() > 0,
+                      5.0)
+
+    def send(t: float, q1: float, **active) -> SafetyState:
+        js = JointState(position=[q1, 0.3, 0.2, 0.0, 0.8, 0.0])
+        js.header.stamp.sec, js.header.stamp.nanosec = int(t), int(round((t % 1) * 1e9))
+        jpub.publish(js)
+        if q1 == q1:
+            assert spin_until([node, probe], lambda: node.q1 is not None and abs(node.q1_stamp - t) < 1e-9, 5.0)
+        else:
+            assert spin_until([node, probe], lambda: node.q1 is None, 5.0)
+        msg = SafetySensors(names=ZNAMES, active=[bool(active.get(n, False)) for n in ZNAMES])
+        msg.header.stamp = js.header.stamp
+        n = len(states)
+        pub.publish(msg)
+        assert spin_until([node, probe], lambda: len(states) > n and abs(
+            states[-1].header.stamp.sec + states[-1].header.stamp.nanosec * 1e-9 - t) < 1e-9, 5.0)
+        return states[-1]
+    return node, send
+
+
+def test_distant_arm_keeps_working_at_reduced_speed_near_arm_stops(zone_cell):
+    """Reaction (4) in the node: person on the sector mat beside station A; the arm at B (150 deg) works on at
+    reduced speed (REACTION_WORK_DISTANT), the arm at A stops; NaN joint state: stop."""
+    import math
+    _, send = zone_cell
+    b, a = math.radians(150.0), 0.0
+    send(1.0, b)
+    send(1.005, b, curtain_opening=True)
+    send(1.010, b, mat_cell=True)
+    s = send(1.015, b, mat_work_315=True)
+    assert s.level == 3 and s.reaction == SafetyState.REACTION_WORK_DISTANT and s.speed_override == pytest.approx(0.2)
+    assert "station B" in s.reason and "mat_work_315" in s.sensors
+    s = send(1.020, float("nan"), mat_work_315=True)
+    assert s.reaction == SafetyState.REACTION_PROTECTIVE_STOP and s.speed_override == 0.0
+    assert send(1.022, b, mat_work_315=True).reaction == SafetyState.REACTION_WORK_DISTANT
+    s = send(1.025, a, mat_work_315=True)
+    assert s.reaction == SafetyState.REACTION_PROTECTIVE_STOP and s.speed_override == 0.0
+    s = send(1.030, b, mat_work_315=True, mat_work_core=True)
+    assert s.reaction == SafetyState.REACTION_PROTECTIVE_STOP and "unknown" in s.reason
+
+
+def test_bad_zone_configuration_stops_start_up(rclpy_context):
+    """An unknown sector sensor or a wrong number of span values raise ValueError naming the problem."""
+    with pytest.raises(ValueError, match="mat_nowhere"):
+        SafetyNode(context=rclpy_context, parameter_overrides=zone_params(
+            sector_sensors=["mat_work_000", "mat_nowhere"]))
+    with pytest.raises(ValueError, match="sector_spans_deg"):
+        SafetyNode(context=rclpy_context, parameter_overrides=zone_params(sector_spans_deg=[0.0, 10.0]))

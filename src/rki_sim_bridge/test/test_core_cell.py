@@ -159,3 +159,50 @@ def test_degenerate_polygon_and_bad_waypoint_are_refused() -> None:
         Polygon(((0.0, 0.0), (1.0, 0.0), (2.0, 0.0)))
     with pytest.raises(InvalidInput, match='speed'):
         Waypoint(1.0, 1.0, 0.0)
+
+
+@pytest.fixture(scope='module')
+def sector_cell(kr160, work_qs):
+    return build_cell(kr160, work_qs, sectors=8, sector_radius=1.6)
+
+
+def test_sector_mats_tell_where_in_the_working_area_the_person_stands(sector_cell) -> None:
+    """Lecture 3.1 (3), (4): one sector mat per 45 deg beyond 1.6 m, the core mat nearer the base; a person at
+    azimuth a and radius r presses exactly the sector containing a (or the core)."""
+    cell = sector_cell
+    names = [m.name for m in cell.mats]
+    assert 'mat_work' not in names and 'mat_work_core' in names
+    sectors = {s.name: s for s in cell.sectors()}
+    assert sectors and all(n.startswith('mat_work_') for n in sectors)
+    work = next(m for m in cell.mats if m.name == 'mat_work_000').polygon
+    for az in np.radians([-15.0, 0.0, 15.0]):
+        p = (2.0 * math.cos(az), 2.0 * math.sin(az))
+        if not work.contains(p):
+            continue
+        s = cell.raw_states([PersonModel(p, [])], 0.0)
+        assert s['mat_work_000'] and not s['mat_work_core'], az
+        assert sum(s[n] for n in sectors) == 1
+    s = cell.raw_states([PersonModel((0.8, 0.3), [])], 0.0)
+    assert s['mat_work_core'] and not any(s[n] for n in sectors)
+    specs = {sp.name: sp for sp in cell.sensor_specs()}
+    assert specs['mat_work_000'].sector == 'mat_work_000' and specs['mat_work_core'].sector == ''
+    assert all(specs[n].zone is Zone.WORKING for n in sectors)
+
+
+def test_sector_mats_partition_the_working_area_mat(kr160, work_qs, sector_cell) -> None:
+    """Core plus sectors cover the same floor as the single working-area mat (no gap a person could stand in)."""
+    plain = build_cell(kr160, work_qs)
+    guard = next(m for m in plain.mats if m.name == 'mat_work')
+    rng = np.random.default_rng(3)
+    lo, hi = guard.polygon.array.min(0), guard.polygon.array.max(0)
+    pts = rng.uniform(lo, hi, size=(400, 2))
+    work_mats = [m for m in sector_cell.mats if m.zone is Zone.WORKING]
+    for p in pts:
+        if guard.polygon.contains(p) and guard.polygon.boundary_distance(p) > 0.12:
+            assert any(m.pressed(p, 0.1) for m in work_mats), p
+
+
+def test_bad_sector_count_is_refused(kr160, work_qs) -> None:
+    """sectors must be 0 or >= 3."""
+    with pytest.raises(InvalidInput, match='sectors'):
+        build_cell(kr160, work_qs, sectors=2)

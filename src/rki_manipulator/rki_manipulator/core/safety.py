@@ -26,10 +26,18 @@ This module maps them as follows (:class:`SafetyMonitor`)::
     NOT-AUS  (any level, latched)            Reaction.SHUTDOWN         override 0, latched until
                                                                        acknowledged
 
-Reaction (3) is realised in its simplest form: the robot prevents the
-collision by braking along its path and holding. Reaction (4) needs a task
-alternative (a second job far from the person) and person localisation
-finer than mats; it is not selected here.
+The monitor itself knows only sensors, so at level 3 it asks for the
+protective stop. Reactions (3) and (4) need to know *where* the person is
+and *where* the robot works: sensors may carry a ``sector`` (a pressure mat
+that covers one angular sector of the working-area floor around the robot
+base, finer localisation than "somewhere in the working area"); the state
+reports the occupied sectors (held for ``resume_delay`` like the level) and
+whether every level-3 detection is explained by sectors (``located``).
+:mod:`rki_manipulator.core.safety_zones` turns that into
+``Reaction.AVOID`` (3: the robot turns away from the person's sectors and
+holds) and ``Reaction.WORK_DISTANT`` (4: the robot stops at the station
+near the person, moves to a station far from them and works there at
+reduced speed, and returns when they have left).
 
 Fail-safe rules (the more dangerous interpretation wins and is reported):
 
@@ -129,10 +137,17 @@ class Reaction(enum.IntEnum):
     """(1) Warnsignal; speed unchanged."""
     REDUCED_SPEED = 2
     """(2) Reduktion der Robotergeschwindigkeit auf eine sichere Stufe."""
-    PROTECTIVE_STOP = 3
-    """(3) Aktive Verhinderung einer Kollision: controlled stop along the path, hold."""
+    AVOID = 3
+    """(3) Aktive Verhinderung einer Kollision durch den Roboter: after the controlled stop the arm
+    turns away from the person's sectors (bounded speed, never towards them), then holds."""
+    WORK_DISTANT = 4
+    """(4) Durchfuehrung von Arbeiten in entfernten Bereichen: the arm works at (or moves to) a station
+    far from the person's sectors, at reduced speed."""
     SHUTDOWN = 5
     """(5) Abschaltung des Roboters (NOT-AUS): controlled stop, hold, latched."""
+    PROTECTIVE_STOP = 6
+    """Controlled stop along the path and hold (resumes by itself): the fallback whenever (3) and (4)
+    are not possible - the person is near and cannot be avoided, or their position is unknown."""
 
 
 @dataclass(frozen=True)
@@ -143,11 +158,15 @@ class SensorSpec:
         name: Unique name (used in the readings and in the reports).
         kind: Light curtain, pressure mat or NOT-AUS.
         zone: Zone the sensor watches (curtains: the zone behind the opening).
+        sector: Label of the floor sector the sensor localises a person in ('' for none).
+            Only sensors of the WORKING zone are used for localisation (Lecture 3.1
+            reactions (3), (4)); several sensors may share a sector.
     """
 
     name: str
     kind: SensorKind
     zone: Zone = Zone.CELL
+    sector: str = ''
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -158,6 +177,12 @@ class SensorSpec:
         if not isinstance(self.zone, Zone):
             raise InvalidInput(f'SensorSpec {self.name!r}: zone must be a Zone (OUTER, CELL, WORKING), '
                                f'got {self.zone!r}')
+        if not isinstance(self.sector, str):
+            raise InvalidInput(f'SensorSpec {self.name!r}: sector must be a string, got {self.sector!r}')
+        if self.sector and (self.kind is SensorKind.EMERGENCY_STOP or self.zone is not Zone.WORKING):
+            raise InvalidInput(f'SensorSpec {self.name!r}: only light curtains and mats of the WORKING zone '
+                               f'localise a person in a sector, got sector {self.sector!r} for a '
+                               f'{self.kind.value} in zone {self.zone.name}')
         if self.kind is SensorKind.LIGHT_CURTAIN and self.zone is Zone.OUTER:
             raise InvalidInput(f'SensorSpec {self.name!r}: a light curtain guards an opening into the cell '
                                'or the working area; zone must be CELL or WORKING')
@@ -244,6 +269,12 @@ class SafetyState:
         stale: Names of the silent sensors (treated as active).
         contradictions: Human-readable contradictions between sensors.
         reason: Human-readable explanation of the reaction.
+        occupied: Sectors a person is in (sensor active now) or was in less than
+            ``resume_delay`` ago, sorted.
+        located: Every level-3 detection in effect is explained by a sector sensor:
+            no active (or recently active) WORKING sensor without a sector, no silent
+            sensor, no unlocated person (contradiction B). False means the position
+            is unknown: no work in distant areas, no avoidance - stop.
     """
 
     t: float
@@ -256,6 +287,8 @@ class SafetyState:
     stale: tuple[str, ...] = ()
     contradictions: tuple[str, ...] = ()
     reason: str = ''
+    occupied: tuple[str, ...] = ()
+    located: bool = True
 
     @property
     def stop_requested(self) -> bool:
@@ -318,8 +351,10 @@ class SafetyMonitor:
         self._without_entry: set[str] = set()
         self._active: dict[str, bool] = {}
         self._stale: tuple[str, ...] = tuple(self._specs)
+        self._sector_until: dict[str, float] = {}
+        self._unlocated_until = -math.inf
         self.state = SafetyState(0.0, 3, 3, Reaction.PROTECTIVE_STOP, 0.0, False, tuple(self._specs),
-                                 tuple(self._specs), (), 'no sensor readings yet')
+                                 tuple(self._specs), (), 'no sensor readings yet', (), False)
 
     # ------------------------------------------------------------------ inputs
 
@@ -423,6 +458,21 @@ class SafetyMonitor:
         if self._unlocated:
             raw = 3
 
+        # Localisation (Lecture 3.1 reactions (3), (4)): sectors of the active WORKING sensors, held like
+        # the level; a WORKING detection without a sector, a silent sensor or an unlocated person makes the
+        # position unknown (held as well).
+        for n in curtains + mats:
+            sp = specs[n]
+            if sp.zone is Zone.WORKING:
+                if sp.sector and n not in stale:
+                    self._sector_until[sp.sector] = t + cfg.resume_delay
+                else:
+                    self._unlocated_until = t + cfg.resume_delay
+        if stale or self._unlocated:
+            self._unlocated_until = t + cfg.resume_delay
+        occupied = tuple(sorted(k for k, until in self._sector_until.items() if until > t))
+        located = t >= self._unlocated_until
+
         # NOT-AUS latch.
         if estops and not self._estop_latched:
             self._estop_latched = True
@@ -441,7 +491,8 @@ class SafetyMonitor:
             reason = (f'NOT-AUS latched since t = {self._estop_since:.3f} s (now {pressed}): controlled stop and '
                       f'hold until acknowledged{stale_note}')
             self.state = SafetyState(float(t), 3, raw, Reaction.SHUTDOWN, 0.0, True,
-                                     tuple(estops + triggering), stale, tuple(contradictions), reason)
+                                     tuple(estops + triggering), stale, tuple(contradictions), reason, occupied,
+                                     located)
             return self.state
         reaction = {0: Reaction.NONE, 1: Reaction.WARNING, 2: Reaction.REDUCED_SPEED,
                     3: Reaction.PROTECTIVE_STOP}[level]
@@ -454,8 +505,10 @@ class SafetyMonitor:
         reason = f'level {level}: {_OVERRIDE_NAMES[level]}{src} -> {what}{held}{stale_note}'
         if contradictions:
             reason += '; ' + '; '.join(contradictions)
+        if occupied:
+            reason += f'; occupied sectors: {", ".join(occupied)}' + ('' if located else ' (position not fully known)')
         self.state = SafetyState(float(t), level, raw, reaction, override, False, tuple(triggering), stale,
-                                 tuple(contradictions), reason)
+                                 tuple(contradictions), reason, occupied, located)
         return self.state
 
     # ------------------------------------------------------------------ acknowledgement

@@ -10,18 +10,36 @@ NOT-AUS shutdown, which latches until acknowledged (std_srvs/Trigger
 A sensor whose newest sample is older than ``timeout`` and contradictory
 sensors count as the more dangerous case and are named. The core is
 ``rki_manipulator.core.safety.SafetyMonitor``.
+
+With ``distant_work`` the node also realises reaction (4) of lecture 3.1,
+"Durchfuehrung von Arbeiten in entfernten Bereichen", for the arm where it
+stands: the working-area mat is split into sector mats (``sector_sensors``
+with their azimuth spans about the base), the job's stations are joint-1
+offsets, and the arm's joint 1 is read from ``joint_states``. At level 3
+with the person located only by sector mats far (angular gap >= asin(clearance /
+sector_radius)) from the whole job span of the station the arm works at,
+the state is ``REACTION_WORK_DISTANT`` with ``reduced_override`` instead of
+the protective stop (``rki_manipulator.core.safety_zones.supervise``). An
+unknown or stale arm pose, an arm between stations, a silent sensor or a
+detection without a sector keep the protective stop. The transfer to a
+distant station and the avoidance retreat (reactions (4) and (3) with
+motion, ``SafeJob`` in the core) are not commanded by this node.
 """
 from __future__ import annotations
 
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
+import math
+
 from rki_msgs.msg import SafetySensors, SafetyState
+from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
 from std_srvs.srv import Trigger
 
 from rki_manipulator.core.errors import RkiError
 from rki_manipulator.core.safety import (Reaction, SafetyConfig, SafetyMonitor, SensorKind, SensorReading,
                                           SensorSpec, Zone)
+from rki_manipulator.core.safety_zones import Sector, Station, ZoneLayout, supervise
 from rki_manipulator.ros_params import Param, declare_all
 from rki_manipulator.spin import run_node
 
@@ -49,6 +67,27 @@ PARAMS = [
           "cell; in a simulation whose clock comes from another process, delivery jitter would look like silence, "
           "so turn it off there: silence is then judged within the sensor stream, and a stream that stops "
           "altogether is caught by the controller's safety_timeout.", read_only=True),
+    Param("distant_work", False, "Reaction (4) for the arm where it stands: at level 3 with the person located by "
+          "sector mats far from the arm's station, publish WORK_DISTANT at reduced_override instead of the "
+          "protective stop. Needs sector_sensors, stations and joint_states.", read_only=True),
+    Param("sector_sensors", [""], "Sensors (of sensor_names, zone working) that are sector mats; each is its own "
+          "sector. [''] for none.", read_only=True),
+    Param("sector_spans_deg", [0.0], "Azimuth span about the base of each sector sensor: lo, hi per sensor [deg], "
+          "0 < hi - lo <= 180.", read_only=True),
+    Param("station_names", ["A", "B"], "The job's stations; the first is the home station.", read_only=True),
+    Param("station_offsets_deg", [0.0, 150.0], "Joint-1 offset of the job at each station [deg].", read_only=True),
+    Param("offset_range_deg", [0.0, 171.5], "Joint-1 offsets of normal operation [lo, hi] (stations, transfers, "
+          "retreats) [deg].", read_only=True),
+    Param("job_span_deg", [-13.47, 13.47], "Joint-1 range of the job at offset 0 [lo, hi] [deg] (default: the "
+          "lecture test path of the KR 160).", read_only=True),
+    Param("arm_half_width_deg", 0.0, "Azimuth half-width of the arm about joint 1 [deg].", 0.0, 89.0,
+          read_only=True),
+    Param("sector_radius", 1.6, "Inner radius of the sector mats [m]; nearer the base a mat without a sector.",
+          0.1, 20.0, read_only=True),
+    Param("clearance", 1.193, "Floor distance the arm keeps from a located person's sectors [m]: protective "
+          "distance + link thickness + foot radius; < sector_radius.", 0.01, 20.0, read_only=True),
+    Param("joint_state_timeout", 0.1, "With distant_work: an arm pose older than this (sensor time) is unknown "
+          "and keeps the protective stop [s].", 1e-3, 10.0, read_only=True),
 ]
 KINDS = {"light_curtain": SensorKind.LIGHT_CURTAIN, "pressure_mat": SensorKind.PRESSURE_MAT,
          "estop": SensorKind.EMERGENCY_STOP}
@@ -56,8 +95,8 @@ ZONES = {"outer": Zone.OUTER, "cell": Zone.CELL, "working": Zone.WORKING}
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
-def safety_config(names, kinds, zones, **kw) -> SafetyConfig:
-    """SafetyConfig from the parameter lists; ValueError naming the entry on a mistake."""
+def safety_config(names, kinds, zones, sectors=None, **kw) -> SafetyConfig:
+    """SafetyConfig from the parameter lists (sectors: sensor name -> sector); ValueError naming the entry."""
     if not (len(names) == len(kinds) == len(zones)):
         raise ValueError(f"sensor_names, sensor_kinds and sensor_zones need equal lengths, got "
                          f"{len(names)}, {len(kinds)}, {len(zones)}")
@@ -66,21 +105,57 @@ def safety_config(names, kinds, zones, **kw) -> SafetyConfig:
         if k not in KINDS or z not in ZONES:
             raise ValueError(f"sensor {i} '{n}': kind '{k}' must be one of {list(KINDS)}, zone '{z}' one of "
                              f"{list(ZONES)}")
-        specs.append(SensorSpec(n, KINDS[k], ZONES[z]))
+        try:
+            specs.append(SensorSpec(n, KINDS[k], ZONES[z], (sectors or {}).get(n, '')))
+        except RkiError as exc:
+            raise ValueError(str(exc)) from exc
     return SafetyConfig(tuple(specs), **kw)
+
+
+def zone_layout(names, specs, p) -> ZoneLayout:
+    """ZoneLayout from the parameters; ValueError naming the entry on a mistake."""
+    sensors = [n for n in p["sector_sensors"] if n]
+    spans = list(p["sector_spans_deg"])
+    if not sensors:
+        raise ValueError("distant_work needs sector_sensors (the sector mats of the working area)")
+    if len(spans) != 2 * len(sensors):
+        raise ValueError(f"sector_spans_deg needs lo, hi per sector sensor: {2 * len(sensors)} values for "
+                         f"{sensors}, got {len(spans)}")
+    by_name = {s.name: s for s in specs}
+    for n in sensors:
+        if n not in by_name:
+            raise ValueError(f"sector sensor '{n}' is not one of sensor_names {list(names)}")
+        if by_name[n].zone is not Zone.WORKING or by_name[n].kind is SensorKind.EMERGENCY_STOP:
+            raise ValueError(f"sector sensor '{n}' must be a mat or curtain of zone 'working'")
+    if len(p["station_names"]) != len(p["station_offsets_deg"]) or not p["station_names"]:
+        raise ValueError(f"station_names and station_offsets_deg need equal, non-zero lengths, got "
+                         f"{len(p['station_names'])}, {len(p['station_offsets_deg'])}")
+    for key in ("offset_range_deg", "job_span_deg"):
+        if len(p[key]) != 2 or not all(math.isfinite(v) for v in p[key]) or p[key][0] > p[key][1]:
+            raise ValueError(f"{key} needs [lo, hi] with finite lo <= hi [deg], got {list(p[key])}")
+    rad = math.radians
+    try:
+        sectors = tuple(Sector(n, rad(spans[2 * i]), rad(spans[2 * i + 1])) for i, n in enumerate(sensors))
+        stations = tuple(Station(n, rad(o)) for n, o in zip(p["station_names"], p["station_offsets_deg"]))
+        return ZoneLayout(sectors, stations, p["sector_radius"], p["clearance"],
+                          tuple(rad(v) for v in p["offset_range_deg"]), rad(p["arm_half_width_deg"]))
+    except RkiError as exc:
+        raise ValueError(str(exc)) from exc
 
 
 #: Core reactions -> rki_msgs/SafetyState constants.
 REACTIONS = {Reaction.NONE: SafetyState.REACTION_NONE, Reaction.WARNING: SafetyState.REACTION_WARNING,
-             Reaction.REDUCED_SPEED: SafetyState.REACTION_REDUCED_SPEED,
+             Reaction.REDUCED_SPEED: SafetyState.REACTION_REDUCED_SPEED, Reaction.AVOID: SafetyState.REACTION_AVOID,
+             Reaction.WORK_DISTANT: SafetyState.REACTION_WORK_DISTANT,
              Reaction.PROTECTIVE_STOP: SafetyState.REACTION_PROTECTIVE_STOP, Reaction.SHUTDOWN: SafetyState.REACTION_STOP}
 
 
-def state_to_msg(state, stamp) -> SafetyState:
-    """The core SafetyState as rki_msgs/SafetyState."""
-    msg = SafetyState(level=int(state.level), reaction=REACTIONS[state.reaction], sensors=list(state.triggering),
-                      speed_override=float(state.speed_override), emergency_stop=bool(state.estop_latched),
-                      reason=state.reason)
+def state_to_msg(state, stamp, reaction=None, override=None, reason=None) -> SafetyState:
+    """The core SafetyState as rki_msgs/SafetyState (reaction, override, reason replaced if given)."""
+    msg = SafetyState(level=int(state.level), reaction=REACTIONS[state.reaction if reaction is None else reaction],
+                      sensors=list(state.triggering),
+                      speed_override=float(state.speed_override if override is None else override),
+                      emergency_stop=bool(state.estop_latched), reason=state.reason if reason is None else reason)
     msg.header.stamp = stamp
     return msg
 
@@ -97,15 +172,28 @@ class SafetyNode(Node):
                                    locate_grace=p["locate_grace"], entry_window=p["entry_window"])
         except RkiError as exc:
             raise ValueError(str(exc)) from exc
+        self.layout = None
+        if p["distant_work"]:
+            self.layout = zone_layout(p["sensor_names"], config.sensors, p)
+            config = safety_config(p["sensor_names"], p["sensor_kinds"], p["sensor_zones"], timeout=p["timeout"],
+                                   reduced_override=p["reduced_override"], resume_delay=p["resume_delay"],
+                                   locate_grace=p["locate_grace"], entry_window=p["entry_window"],
+                                   sectors={s.name: s.name for s in self.layout.sectors})
+        self.job_span = tuple(math.radians(v) for v in p["job_span_deg"])
+        self.q1: float | None = None
+        self.q1_stamp = -math.inf
         self.monitor = SafetyMonitor(config)
         self.names = set(p["sensor_names"])
         self.now = 0.0
         self.software_estop = False
         self.last = None
+        self.last_reaction = None
         self.pub = self.create_publisher(SafetyState, "safety_state", RELIABLE)
         self.create_subscription(SafetySensors, "safety_sensors", self._on_sensors, RELIABLE)
         self.create_subscription(Bool, "emergency_stop", self._on_estop, RELIABLE)
         self.create_service(Trigger, "acknowledge", self._on_acknowledge)
+        if self.layout is not None:
+            self.create_subscription(JointState, "joint_states", self._on_joint_states, RELIABLE)
         if p["clock_check"]:
             self.create_timer(p["check_period"], self._on_timer)
         else:
@@ -129,6 +217,15 @@ class SafetyNode(Node):
             readings += [SensorReading(s.name, True, t) for s in self.monitor.config.sensors
                          if s.kind is SensorKind.EMERGENCY_STOP]
         self._evaluate(max(self.now, t), readings, msg.header.stamp)
+
+    def _on_joint_states(self, msg: JointState) -> None:
+        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if not msg.position or not math.isfinite(msg.position[0]):
+            self.q1 = None  # unknown arm pose: no distant work until a valid state arrives
+            self.get_logger().error("joint_states without a finite joint-1 position: arm pose unknown, no distant "
+                                    "work", throttle_duration_sec=1.0)
+            return
+        self.q1, self.q1_stamp = float(msg.position[0]), t
 
     def _on_estop(self, msg: Bool) -> None:
         self.software_estop = bool(msg.data)
@@ -157,16 +254,20 @@ class SafetyNode(Node):
     def _evaluate(self, t: float, readings, stamp) -> None:
         self.now = t
         state = self.monitor.update(t, readings)
-        if self.last is None or (state.level, state.reaction, state.estop_latched) != \
-                (self.last.level, self.last.reaction, self.last.estop_latched):
-            text = (f"level {state.level}, reaction {state.reaction.name}, override {state.speed_override:.2f}: "
-                    f"{state.reason}")
+        reaction, override, reason = state.reaction, state.speed_override, state.reason
+        if self.layout is not None:
+            fresh = self.q1 is not None and abs(t - self.q1_stamp) <= self.params["joint_state_timeout"]
+            reaction, override, reason, _ = supervise(self.layout, self.job_span, state, self.q1 if fresh else None,
+                                                      self.params["reduced_override"])
+        if self.last is None or (state.level, reaction, state.estop_latched) != \
+                (self.last.level, self.last_reaction, self.last.estop_latched):
+            text = f"level {state.level}, reaction {reaction.name}, override {override:.2f}: {reason}"
             if state.level >= 2:  # separate call sites: rclpy refuses two severities at one
                 self.get_logger().warning(text)
             else:
                 self.get_logger().info(text)
-        self.last = state
-        self.pub.publish(state_to_msg(state, stamp))
+        self.last, self.last_reaction = state, reaction
+        self.pub.publish(state_to_msg(state, stamp, reaction, override, reason))
 
     def _on_acknowledge(self, _req: Trigger.Request, res: Trigger.Response) -> Trigger.Response:
         result = self.monitor.acknowledge(self.now)

@@ -10,7 +10,12 @@ sensitive mats (druckempfindliche Matten) on the floor.
 Geometry lives in the floor plane (x, y) [m] of the robot base frame. The
 person is a disc: a light curtain is interrupted while the body disc
 (``body_radius``) touches its segment; a mat is pressed while the foot disc
-(``foot_radius``) overlaps its polygon (minus holes). Sensors are sampled
+(``foot_radius``) overlaps its polygon (minus holes). For the reactions (3)
+and (4) the working-area mat can be split into angular sectors about the
+robot base, each its own sensor (``build_cell(..., sectors=n)``), so that the
+safety controller knows *where* in the working area the person is; the
+robot's foot (within ``sector_radius`` of the base axis) is one more mat
+that does not localise. Sensors are sampled
 every ``sensor_period`` (sample and hold, stamps are the sample instants);
 :class:`SensorFault` injects silent or stuck sensors. Time is float seconds
 of simulated time; nothing reads the wall clock.
@@ -20,7 +25,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Iterable, Sequence
+from typing import Iterable, Optional, Sequence
 
 import numpy as np
 
@@ -28,10 +33,12 @@ from rki_manipulator.core.errors import InvalidInput
 from rki_manipulator.core.kinematics import forward_kinematics_batch, frame_transforms
 from rki_manipulator.core.model import RobotModel
 from rki_manipulator.core.safety import SensorKind, SensorReading, SensorSpec, Zone
+from rki_manipulator.core.safety_zones import Sector
 
 __all__ = [
     'Polygon',
     'convex_hull',
+    'clip_convex',
     'LightCurtain',
     'PressureMat',
     'SensorFault',
@@ -145,6 +152,57 @@ def convex_hull(points: np.ndarray) -> Polygon:
     return Polygon(tuple(lower[:-1] + upper[:-1]))
 
 
+def clip_convex(subject: Polygon, clip: Polygon) -> Optional[Polygon]:
+    """Intersection of two convex polygons (Sutherland-Hodgman); None if it has no area.
+
+    Args:
+        subject: Convex polygon [m].
+        clip: Convex polygon [m].
+
+    Returns:
+        The intersection (counter-clockwise), or None.
+    """
+    c = clip.array
+    if _signed_area(c) < 0.0:
+        c = c[::-1]
+    out = [tuple(v) for v in subject.array]
+    for a, b in zip(c, np.roll(c, -1, axis=0)):
+        if not out:
+            break
+        inp, out = out, []
+        edge = b - a
+
+        def side(p) -> float:
+            return float(edge[0] * (p[1] - a[1]) - edge[1] * (p[0] - a[0]))
+        for i, cur in enumerate(inp):
+            prev = inp[i - 1]
+            sc, sp = side(cur), side(prev)
+            if sc >= 0.0:
+                if sp < 0.0:
+                    out.append(_cross_point(prev, cur, sp, sc))
+                out.append(cur)
+            elif sp >= 0.0:
+                out.append(_cross_point(prev, cur, sp, sc))
+    pts = []
+    for v in out:
+        if not pts or math.hypot(v[0] - pts[-1][0], v[1] - pts[-1][1]) > 1e-9:
+            pts.append((float(v[0]), float(v[1])))
+    if len(pts) > 1 and math.hypot(pts[0][0] - pts[-1][0], pts[0][1] - pts[-1][1]) <= 1e-9:
+        pts.pop()
+    if len(pts) < 3 or abs(_signed_area(np.array(pts))) < 1e-9:
+        return None
+    return Polygon(tuple(pts))
+
+
+def _signed_area(v: np.ndarray) -> float:
+    return 0.5 * float(np.dot(v[:, 0], np.roll(v[:, 1], -1)) - np.dot(v[:, 1], np.roll(v[:, 0], -1)))
+
+
+def _cross_point(p, q, sp: float, sq: float) -> tuple[float, float]:
+    u = sp / (sp - sq)
+    return (p[0] + u * (q[0] - p[0]), p[1] + u * (q[1] - p[1]))
+
+
 @dataclass(frozen=True)
 class LightCurtain:
     """Light curtain across an opening: interrupted while a body touches the segment p0-p1.
@@ -180,12 +238,16 @@ class PressureMat:
         zone: Zone the mat lies in.
         polygon: Outline [m].
         holes: Cut-outs (e.g. the working area in the cell mat) [m].
+        sector: Sector label for the safety controller ('' for a mat that does not localise).
+        span: Azimuth span (lo, hi) of the sector about the robot base [rad], or None.
     """
 
     name: str
     zone: Zone
     polygon: Polygon
     holes: tuple[Polygon, ...] = ()
+    sector: str = ''
+    span: Optional[tuple[float, float]] = None
 
     def pressed(self, p: Sequence[float], foot_radius: float) -> bool:
         """Whether a foot disc at p [m] with foot_radius [m] presses the mat."""
@@ -199,7 +261,7 @@ class PressureMat:
     @property
     def spec(self) -> SensorSpec:
         """Sensor description for :class:`~rki_manipulator.core.safety.SafetyMonitor`."""
-        return SensorSpec(self.name, SensorKind.PRESSURE_MAT, self.zone)
+        return SensorSpec(self.name, SensorKind.PRESSURE_MAT, self.zone, self.sector)
 
 
 @dataclass(frozen=True)
@@ -323,6 +385,7 @@ class RobotCell:
         estop: Name of the NOT-AUS switch.
         estop_position: Where the NOT-AUS switch is mounted (x, y) [m].
         sensor_period: Sampling period of all safety sensors [s].
+        sector_radius: Inner radius of the sector mats [m] (0: no sectors).
     """
 
     fence: Polygon
@@ -335,6 +398,7 @@ class RobotCell:
     estop: str = 'estop'
     estop_position: Point = (0.0, 0.0)
     sensor_period: float = 0.005
+    sector_radius: float = 0.0
     _names: tuple[str, ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
@@ -355,6 +419,10 @@ class RobotCell:
         """Sensor descriptions for :class:`~rki_manipulator.core.safety.SafetyConfig`."""
         return tuple(c.spec for c in self.curtains) + tuple(m.spec for m in self.mats) + (
             SensorSpec(self.estop, SensorKind.EMERGENCY_STOP, Zone.OUTER),)
+
+    def sectors(self) -> tuple[Sector, ...]:
+        """The localising sectors (mats with a span) for :class:`~rki_manipulator.core.safety_zones.ZoneLayout`."""
+        return tuple(Sector(m.sector, m.span[0], m.span[1]) for m in self.mats if m.sector and m.span is not None)
 
     def zone_of(self, p: Sequence[float]) -> str:
         """Ground-truth area of a floor point: 'working', 'motion', 'cell' or 'outside'.
@@ -471,7 +539,8 @@ def working_area(robot: RobotModel, qs: np.ndarray, margin: float = 0.5, stride:
 
 def build_cell(robot: RobotModel, work_qs: np.ndarray, clearance: float = 0.5, opening: tuple[float, float] = (0.9, 2.1),
                outer_depth: float = 1.2, work_margin: float = 0.3, guard_margin: float = 0.8,
-               sensor_period: float = 0.005) -> RobotCell:
+               sensor_period: float = 0.005, sectors: int = 0, sector_radius: float = 1.6,
+               sector_start: float = -math.pi / 8.0) -> RobotCell:
     """The lecture's cell around a robot: square fence beyond the full motion area, opening in the -y wall.
 
     Layout (floor plane, base at the origin)::
@@ -484,6 +553,15 @@ def build_cell(robot: RobotModel, work_qs: np.ndarray, clearance: float = 0.5, o
                  i.e. the working area and the robot's immediate vicinity (level 3);
                  'mat_cell' (zone CELL): the inside of the fence minus mat_work
         NOT-AUS  'estop' on the outside of the fence, 0.4 m right of the opening
+
+With ``sectors = n >= 3`` the working-area mat is split for the reactions
+(3) and (4) of Lecture 3.1: 'mat_work_core' (zone WORKING, no sector) covers
+mat_work within ``sector_radius`` of the base axis (the robot's foot: a
+person there is near every pose of the arm), and 'mat_work_<deg>' (zone
+WORKING, sector = its name) covers the rest of mat_work between the azimuths
+``sector_start + k 2 pi / n`` and ``sector_start + (k + 1) 2 pi / n`` (<deg> =
+the centre azimuth, 0-359). Sectors whose part of mat_work lies entirely
+within the core are left out.
 
     ``guard_margin`` places the level-3 detection ahead of the working area:
     it should be at least the protective distance K (t_detect + t_stop)
@@ -499,15 +577,23 @@ def build_cell(robot: RobotModel, work_qs: np.ndarray, clearance: float = 0.5, o
         work_margin: Margin of the working area around the arm's frames [m].
         guard_margin: Extension of the working-area mat beyond the working area [m].
         sensor_period: Sampling period of the sensors [s].
+        sectors: Number of angular sectors of the working-area mat (0: one mat 'mat_work').
+        sector_radius: Radius of the core mat about the base axis [m].
+        sector_start: Azimuth of the first sector's clockwise edge [rad].
 
     Returns:
         The cell.
 
     Raises:
-        InvalidInput: The opening does not fit into the wall, or a margin is negative.
+        InvalidInput: The opening does not fit into the wall, a margin is negative, or
+            sectors is neither 0 nor >= 3, or sector_radius is not positive.
     """
     if not (work_margin >= 0.0 and guard_margin >= 0.0 and clearance >= 0.0 and outer_depth > 0.0):
         raise InvalidInput('build_cell: clearance, work_margin, guard_margin must be >= 0 and outer_depth > 0 [m]')
+    if not (isinstance(sectors, (int, np.integer)) and (sectors == 0 or sectors >= 3)):
+        raise InvalidInput(f'build_cell: sectors must be 0 (one working-area mat) or >= 3, got {sectors!r}')
+    if sectors and not (math.isfinite(sector_radius) and sector_radius > 0.0 and math.isfinite(sector_start)):
+        raise InvalidInput(f'build_cell: sector_radius must be finite and > 0 [m], got {sector_radius!r}')
     r = reach_radius(robot)
     half = r + clearance
     x0, x1 = float(opening[0]), float(opening[1])
@@ -522,7 +608,36 @@ def build_cell(robot: RobotModel, work_qs: np.ndarray, clearance: float = 0.5, o
         PressureMat('mat_outer', Zone.OUTER,
                     Polygon(((x0 - 0.2, y - outer_depth), (x1 + 0.2, y - outer_depth), (x1 + 0.2, y), (x0 - 0.2, y)))),
         PressureMat('mat_cell', Zone.CELL, fence, (guard,)),
-        PressureMat('mat_work', Zone.WORKING, guard),
     )
+    if not sectors:
+        mats += (PressureMat('mat_work', Zone.WORKING, guard),)
+        return RobotCell(fence, ((x0, y), (x1, y)), work, r, (0.0, 0.0), (curtain,), mats, 'estop',
+                         (x1 + 0.4, y - 0.1), sensor_period)
+    mats += _sector_mats(guard, int(sectors), float(sector_radius), float(sector_start), 4.0 * half)
     return RobotCell(fence, ((x0, y), (x1, y)), work, r, (0.0, 0.0), (curtain,), mats, 'estop',
-                     (x1 + 0.4, y - 0.1), sensor_period)
+                     (x1 + 0.4, y - 0.1), sensor_period, float(sector_radius))
+
+
+def _sector_mats(guard: Polygon, n: int, radius: float, start: float, far: float) -> tuple[PressureMat, ...]:
+    """The core mat and the sector mats that partition the working-area mat ``guard``."""
+    k = 64
+    ang = np.linspace(0.0, 2.0 * math.pi, k, endpoint=False)
+    rc = radius / math.cos(math.pi / k)                 # circumscribed: the core covers the whole disc
+    disc = Polygon(tuple((rc * math.cos(a), rc * math.sin(a)) for a in ang))
+    core = clip_convex(guard, disc)
+    if core is None:
+        raise InvalidInput('build_cell: the working-area mat does not contain the robot base')
+    out = [PressureMat('mat_work_core', Zone.WORKING, core)]
+    width = 2.0 * math.pi / n
+    for i in range(n):
+        lo = start + i * width
+        hi = lo + width
+        arc = np.linspace(lo, hi, 5)
+        wedge = Polygon(((0.0, 0.0),) + tuple((far * math.cos(a), far * math.sin(a)) for a in arc))
+        part = clip_convex(guard, wedge)
+        if part is None or float(np.max(np.hypot(*part.array.T))) <= rc + 1e-9:
+            continue
+        centre = int(round(math.degrees(0.5 * (lo + hi)))) % 360
+        name = f'mat_work_{centre:03d}'
+        out.append(PressureMat(name, Zone.WORKING, part, (disc,), name, (lo, hi)))
+    return tuple(out)

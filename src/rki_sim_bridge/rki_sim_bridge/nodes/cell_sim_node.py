@@ -8,6 +8,14 @@ scripted person walks waypoints; on the arm's clock (the stamps of its
 ``joint_states``) the node samples every sensor each ``sensor_period`` and
 publishes them together as rki_msgs/SafetySensors. Faults (a silent, stuck
 or dead sensor) and NOT-AUS presses can be scripted for tests.
+
+For the reactions (3) and (4) of lecture 3.1 (``sectors`` > 0) the working
+area covers the job at every joint-1 offset in ``offset_range_deg`` (e.g.
+station A, the transfer, a station B on the far side) and the working-area
+mat is split into ``sectors`` angular sector mats ``mat_work_<deg>`` beyond
+``sector_radius`` of the base plus ``mat_work_core`` nearer the base; the
+sensor names, zones and sector spans are logged at start-up for the safety
+node's parameters.
 """
 from __future__ import annotations
 
@@ -39,6 +47,11 @@ PARAMS = [
     Param("fault_kind", "silent", "Fault: silent, stuck_active or stuck_clear.", read_only=True),
     Param("fault_window", [0.0, 1e9], "Fault from t_start to t_end [s].", read_only=True),
     Param("frame_id", "base", "Frame of the cell and the person.", read_only=True),
+    Param("sectors", 0, "Angular sectors of the working-area mat (0: one mat 'mat_work'; else >= 3).", 0, 72,
+          read_only=True),
+    Param("sector_radius", 1.6, "Inner radius of the sector mats about the base [m].", 0.1, 20.0, read_only=True),
+    Param("offset_range_deg", [0.0, 0.0], "Joint-1 offsets of the job in normal operation [lo, hi] [deg]; the "
+          "working area covers the job at all of them.", read_only=True),
 ]
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
@@ -54,7 +67,23 @@ class CellSimNode(Node):
         path = lecture_test_path(width=0.8, depth=0.6, corner_radius=0.25)
         job = cartesian_to_joint(robot, path, smooth_timing(path.length, 1.5, 8.0, 1e-3, dwell=0.1),
                                  np.radians([0.0, 20.0, 10.0, 0.0, 60.0, 0.0]))
-        self.cell = build_cell(robot, job.q)
+        rng = p["offset_range_deg"]
+        if len(rng) != 2 or not all(math.isfinite(v) for v in rng) or rng[0] > rng[1]:
+            raise ValueError(f"offset_range_deg needs [lo, hi] with finite lo <= hi [deg], got {list(rng)}")
+        if p["sectors"] and p["sectors"] < 3:
+            raise ValueError(f"sectors must be 0 or >= 3, got {p['sectors']}")
+        if rng[0] == rng[1] == 0.0:
+            qs = job.q                                      # the job where it is (the original layout)
+        else:
+            offsets = np.radians(np.append(np.arange(rng[0], rng[1], 3.0), rng[1]))
+            qs = np.concatenate([job.q[::40] + np.outer(np.ones(len(job.q[::40])), [o, 0, 0, 0, 0, 0])
+                                 for o in offsets])
+        n = int(p["sectors"])
+        self.cell = build_cell(robot, qs, sectors=n, sector_radius=p["sector_radius"],
+                               sector_start=-math.pi / n if n else 0.0)
+        if n:
+            self.get_logger().info("sector mats (name: azimuth span [deg]): " + ", ".join(
+                f"{s.name}: [{math.degrees(s.lo):.1f}, {math.degrees(s.hi):.1f}]" for s in self.cell.sectors()))
         w = p["person_waypoints"]
         if len(w) != 1 and len(w) % 4:
             raise ValueError(f"person_waypoints needs groups of x, y, speed, pause; got {len(w)} values")
