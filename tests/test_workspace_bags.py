@@ -47,12 +47,19 @@ def stop(proc: subprocess.Popen, timeout: float = 10.0) -> tuple[int, str]:
 
 @pytest.fixture(scope="module")
 def sim_bag(tmp_path_factory, ros_domain_module) -> Path:
-    """Record about 3 s of wall time (about 15 s simulated at speed factor 5) of every simulator topic."""
+    """Record 3 s of wall time (about 15 s simulated at speed factor 5) of every simulator topic, once subscribed."""
     out = tmp_path_factory.mktemp("bags") / "sim_run"
     sim = start("mobile_sim_node", "-p", "speed_factor:=5.0")
     rec = start("bag_recorder_node", "-p", f"output:={out}", "-p", "use_sim_time:=true")
-    time.sleep(4.0)
+    lines = []
+    deadline = time.monotonic() + 60.0   # a loaded machine starts the two processes slowly
+    while time.monotonic() < deadline and rec.poll() is None:
+        lines.append(rec.stdout.readline())
+        if "recording '/world_map_markers'" in lines[-1]:   # the last of the simulator's topics, alphabetically
+            break
+    time.sleep(3.0)
     code, log = stop(rec)
+    log = "".join(lines) + log
     stop(sim)
     assert code == 0, log
     assert "messages on" in log, log  # the summary table
