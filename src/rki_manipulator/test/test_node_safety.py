@@ -150,6 +150,7 @@ def test_distant_arm_keeps_working_at_reduced_speed_near_arm_stops(zone_cell):
     s = send(1.015, b, mat_work_315=True)
     assert s.level == 3 and s.reaction == SafetyState.REACTION_WORK_DISTANT and s.speed_override == pytest.approx(0.2)
     assert "station B" in s.reason and "mat_work_315" in s.sensors
+    assert list(s.occupied_sectors) == ["mat_work_315"] and s.located   # for axis_control's safe_job
     s = send(1.020, float("nan"), mat_work_315=True)
     assert s.reaction == SafetyState.REACTION_PROTECTIVE_STOP and s.speed_override == 0.0
     assert send(1.022, b, mat_work_315=True).reaction == SafetyState.REACTION_WORK_DISTANT
@@ -157,6 +158,7 @@ def test_distant_arm_keeps_working_at_reduced_speed_near_arm_stops(zone_cell):
     assert s.reaction == SafetyState.REACTION_PROTECTIVE_STOP and s.speed_override == 0.0
     s = send(1.030, b, mat_work_315=True, mat_work_core=True)
     assert s.reaction == SafetyState.REACTION_PROTECTIVE_STOP and "unknown" in s.reason
+    assert not s.located and "mat_work_315" in s.occupied_sectors   # the core mat has no sector
 
 
 def test_bad_zone_configuration_stops_start_up(rclpy_context):

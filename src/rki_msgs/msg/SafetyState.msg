@@ -29,3 +29,9 @@ float64 speed_override
 bool emergency_stop
 # Human-readable reason, e.g. "mat_2 pressed while curtain_1 clear: treated as working area".
 string reason
+# Sectors of the working area (sector mats, lecture 3.1 reactions 3 and 4) in which a person is, held
+# like the level; empty when no sector sensor reports anyone.
+string[] occupied_sectors
+# False while the person's position is not fully known (a detection without a sector, a silent sensor,
+# a person who crossed a curtain but no mat locates): no work in distant areas then, only stop.
+bool located

@@ -13,15 +13,35 @@ controller without decoupling, the lecture's baseline). Before a trajectory
 arrives the arm holds the position it had at start-up. A NaN joint state, a
 reference that jumps or leaves the limits latches a safe hold (gravity
 compensation) and says why.
+
+With ``safe_job`` (needs ``use_safety``) the node realises the reactions (3)
+and (4) of lecture 3.1 with motion: the received trajectory is the *job*
+(closed to a cycle by ``job_cycle``), done at the configured stations (the
+job turned about joint 1 by each station's offset) by the core
+``rki_manipulator.core.safety_zones.SafeJob`` under the newest
+``safety_state``: controlled stop when the person comes near the station,
+joint-1 transfer to a station clear of the person's sectors (never towards
+them) and work there at ``distant_override``, back to the home station once
+the person has left; otherwise a turn away by at most ``avoid_angle_deg``
+and hold. The person's sectors and whether the position is fully known
+come with the state (``occupied_sectors``, ``located``: safety_node with
+``distant_work`` and the same sector sensors); a position not fully known
+means stop and hold. A missing or stale state, a NaN joint state or a controller fault stop
+the job too. What the job does (station, mode, reaction, reason) is
+published on ``safe_job_state`` (std_msgs/String, JSON) at every change and
+logged.
 """
 from __future__ import annotations
+
+import json
+import math
 
 import numpy as np
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rki_msgs.msg import AxisControlState, SafetyState
 from sensor_msgs.msg import JointState
-from std_msgs.msg import Float64MultiArray
+from std_msgs.msg import Float64MultiArray, String
 from trajectory_msgs.msg import JointTrajectory
 
 from rki_manipulator.conversions import trajectory_from_msg
@@ -29,8 +49,11 @@ from rki_manipulator.core.control import STRUCTURES, CommandMode, make_controlle
 from rki_manipulator.core.errors import RkiError
 from rki_manipulator.core.kinematics import forward_kinematics
 from rki_manipulator.core.model import load_robot
-from rki_manipulator.core.safety import TimeScaledTrajectory
+from rki_manipulator.core.safety import Reaction, TimeScaledTrajectory
+from rki_manipulator.core.safety import SafetyState as CoreSafetyState
+from rki_manipulator.core.safety_zones import JobMode, SafeJob, Sector, Station, ZoneLayout
 from rki_manipulator.core.trajectory import JointReference
+from rki_manipulator.core.trajectory import JointTrajectory as CoreTrajectory
 from rki_manipulator.nodes.trajectory_node import LATCHED
 from rki_manipulator.ros_params import Param, declare_all
 from rki_manipulator.spin import run_node
@@ -51,8 +74,93 @@ PARAMS = [
           "fastest.", read_only=True),
     Param("safety_timeout", 0.05, "With use_safety: a safety state older than this (arm time) stops the arm [s].",
           1e-3, 10.0, read_only=True),
+    # Reactions (3) and (4) with motion (lecture 3.1): the job at several stations (core SafeJob).
+    Param("safe_job", False, "Run the received trajectory as a cyclic job at the stations below under the safety "
+          "state (core SafeJob): controlled stop near the person, transfer to a distant station (4), turn away (3), "
+          "return home. Needs use_safety.", read_only=True),
+    Param("job_cycle", "reverse", "How the job trajectory becomes a cycle: 'reverse' (the trajectory, then the same "
+          "backwards) or 'closed' (its first and last samples must already agree).", read_only=True),
+    Param("sector_sensors", [""], "Sector mats of the working area (as in safety_node; each its own sector). [''] "
+          "for none.", read_only=True),
+    Param("sector_spans_deg", [0.0], "Azimuth span about the base of each sector sensor: lo, hi per sensor [deg].",
+          read_only=True),
+    Param("station_names", ["A", "B"], "The job's stations; the first is the home station.", read_only=True),
+    Param("station_offsets_deg", [0.0, 150.0], "Joint-1 offset of the job at each station [deg].", read_only=True),
+    Param("offset_range_deg", [0.0, 171.5], "Joint-1 offsets of normal operation [lo, hi] (stations, transfers, "
+          "retreats) [deg].", read_only=True),
+    Param("arm_half_width_deg", 0.0, "Azimuth half-width of the arm about joint 1 [deg].", 0.0, 89.0,
+          read_only=True),
+    Param("sector_radius", 1.6, "Inner radius of the sector mats [m].", 0.1, 20.0, read_only=True),
+    Param("clearance", 1.193, "Floor distance the arm keeps from a located person's sectors [m] (< sector_radius).",
+          0.01, 20.0, read_only=True),
+    Param("distant_override", 0.2, "Job override while working at a station far from the person (reaction 4) [-].",
+          0.01, 1.0, read_only=True),
+    Param("transfer_speed", 0.3, "Tool speed bound of transfers and retreats [m/s].", 0.01, 2.0, read_only=True),
+    Param("transfer_acceleration", 0.5, "Peak tool acceleration of transfers and retreats [m/s^2].", 0.01, 10.0,
+          read_only=True),
+    Param("avoid_angle_deg", 25.0, "Largest turn away from the person (reaction 3) [deg].", 0.0, 180.0,
+          read_only=True),
+    Param("distant_work", True, "With safe_job: allow reaction (4), the transfer to a distant station.",
+          read_only=True),
+    Param("avoid", True, "With safe_job: allow reaction (3), the turn away from the person.", read_only=True),
 ]
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
+
+
+#: rki_msgs/SafetyState reactions -> core reactions.
+REACTIONS = {SafetyState.REACTION_NONE: Reaction.NONE, SafetyState.REACTION_WARNING: Reaction.WARNING,
+             SafetyState.REACTION_REDUCED_SPEED: Reaction.REDUCED_SPEED, SafetyState.REACTION_AVOID: Reaction.AVOID,
+             SafetyState.REACTION_WORK_DISTANT: Reaction.WORK_DISTANT,
+             SafetyState.REACTION_PROTECTIVE_STOP: Reaction.PROTECTIVE_STOP, SafetyState.REACTION_STOP: Reaction.SHUTDOWN}
+def job_layout(p) -> ZoneLayout:
+    """ZoneLayout of the safe_job parameters; ValueError naming the entry on a mistake."""
+    sensors = [n for n in p["sector_sensors"] if n]
+    spans = list(p["sector_spans_deg"])
+    if not sensors:
+        raise ValueError("safe_job needs sector_sensors (the sector mats of the working area, as in safety_node)")
+    if len(set(sensors)) != len(sensors):
+        raise ValueError(f"sector_sensors must be unique, got {sensors}")
+    if len(spans) != 2 * len(sensors) or not all(math.isfinite(v) for v in spans):
+        raise ValueError(f"sector_spans_deg needs finite lo, hi per sector sensor: {2 * len(sensors)} values for "
+                         f"{sensors}, got {spans}")
+    names, offsets = list(p["station_names"]), list(p["station_offsets_deg"])
+    if not names or len(names) != len(offsets) or not all(names):
+        raise ValueError(f"station_names and station_offsets_deg need equal, non-zero lengths and non-empty names, "
+                         f"got {names}, {offsets}")
+    rng = list(p["offset_range_deg"])
+    if len(rng) != 2 or not all(math.isfinite(v) for v in rng) or rng[0] > rng[1]:
+        raise ValueError(f"offset_range_deg needs [lo, hi] with finite lo <= hi [deg], got {rng}")
+    rad = math.radians
+    try:
+        sectors = tuple(Sector(n, rad(spans[2 * i]), rad(spans[2 * i + 1])) for i, n in enumerate(sensors))
+        stations = tuple(Station(n, rad(o)) for n, o in zip(names, offsets))
+        return ZoneLayout(sectors, stations, p["sector_radius"], p["clearance"], (rad(rng[0]), rad(rng[1])),
+                          rad(p["arm_half_width_deg"]))
+    except RkiError as exc:
+        raise ValueError(f"safe_job: {exc}") from exc
+
+
+def closed_cycle(traj: CoreTrajectory) -> CoreTrajectory:
+    """The trajectory followed by itself backwards (q(T - t), -q'(T - t), q''(T - t)): a cycle."""
+    rev = slice(-2, None, -1)
+    q = np.concatenate([traj.q, traj.q[rev]])
+    qd = np.concatenate([traj.qd, -traj.qd[rev]])
+    qdd = np.concatenate([traj.qdd, traj.qdd[rev]])
+    return CoreTrajectory(traj.dt, np.arange(q.shape[0]) * traj.dt, q, qd, qdd)
+
+
+def job_safety_state(msg: SafetyState, t: float) -> CoreSafetyState:
+    """The core SafetyState that SafeJob needs, from rki_msgs/SafetyState (occupied sectors, located, level)."""
+    reaction = REACTIONS.get(int(msg.reaction), Reaction.PROTECTIVE_STOP)
+    level = int(msg.level)
+    return CoreSafetyState(t, level, level, reaction, float(min(max(msg.speed_override, 0.0), 1.0)),
+                           bool(msg.emergency_stop), tuple(msg.sensors), (), (), msg.reason,
+                           tuple(msg.occupied_sectors), bool(msg.located))
+
+
+def stop_state(t: float, why: str) -> CoreSafetyState:
+    """A level-3 state with the position unknown: SafeJob brakes to standstill and holds."""
+    return CoreSafetyState(t, 3, 3, Reaction.PROTECTIVE_STOP, 0.0, False, (), (), (), why, (), False)
 
 
 def start_time(msg: JointTrajectory) -> float:
@@ -91,10 +199,44 @@ class AxisControlNode(Node):
         self.safety_stop_reason = ""
         if p["use_safety"]:
             self.create_subscription(SafetyState, "safety_state", self._on_safety, STATE_QOS)
+        self.layout: ZoneLayout | None = None
+        self.job: SafeJob | None = None
+        self.job_input: CoreSafetyState | None = None
+        self.job_key: tuple | None = None
+        self.job_published = -math.inf
+        if p["safe_job"]:
+            if not p["use_safety"]:
+                raise ValueError("safe_job needs use_safety: true (the job runs under the safety state)")
+            if p["job_cycle"] not in ("reverse", "closed"):
+                raise ValueError(f"job_cycle '{p['job_cycle']}' must be 'reverse' or 'closed'")
+            self.layout = job_layout(p)
+            self.job_pub = self.create_publisher(String, "safe_job_state", STATE_QOS)
+            self.get_logger().info(
+                "safe_job: stations " + ", ".join(f"{s.name} at {math.degrees(s.offset):.1f} deg"
+                                                  for s in self.layout.stations)
+                + f", sectors {[s.name for s in self.layout.sectors]}, clearance {self.layout.clearance:.3f} m "
+                f"(min gap {math.degrees(self.layout.min_gap):.1f} deg)")
         self.get_logger().info(f"structure '{p['structure']}' on '{self.robot.name}', commands on '{topic}'")
 
     def _on_safety(self, msg: SafetyState) -> None:
         self.safety = msg
+        if self.layout is not None:
+            self.job_input = job_safety_state(msg, msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+
+    def _job_state(self, t: float) -> CoreSafetyState:
+        """The SafeJob input in effect at t: the newest safety state, or a stop if it is missing or stale."""
+        s = self.safety
+        if s is None or self.job_input is None:
+            why = "no safety state received"
+        elif t - (s.header.stamp.sec + s.header.stamp.nanosec * 1e-9) > self.params["safety_timeout"]:
+            why = "safety state is stale"
+        else:
+            self.safety_stop_reason = ""
+            return self.job_input
+        if why != self.safety_stop_reason:
+            self.get_logger().error(f"{why}: braking the job to standstill")
+            self.safety_stop_reason = why
+        return stop_state(t, f"{why}: position unknown, controlled stop")
 
     def _override(self, t: float) -> tuple[float, bool]:
         """Speed override target and NOT-AUS flag in effect at t (a missing or stale state stops)."""
@@ -126,6 +268,27 @@ class AxisControlNode(Node):
             self.get_logger().error(f"trajectory refused: it starts {gap:.4f} rad away from the arm's position "
                                     f"(start_tolerance {self.params['start_tolerance']} rad)")
             return
+        if self.layout is not None:
+            try:
+                cycle = closed_cycle(traj) if self.params["job_cycle"] == "reverse" else traj
+                job = SafeJob(self.robot, cycle, self.layout, reduced_override=self.params["distant_override"],
+                              transfer_speed=self.params["transfer_speed"],
+                              transfer_acceleration=self.params["transfer_acceleration"],
+                              avoid_angle=math.radians(self.params["avoid_angle_deg"]),
+                              distant_work=self.params["distant_work"], avoid=self.params["avoid"])
+            except RkiError as exc:
+                self.get_logger().error(f"job refused: {exc}")
+                return
+            gap = float(np.max(np.abs(job.reference().q - q)))
+            if gap > self.params["start_tolerance"]:
+                self.get_logger().error(f"job refused: it starts {gap:.4f} rad away from the arm's position "
+                                        f"(start_tolerance {self.params['start_tolerance']} rad)")
+                return
+            self.controller.reset()
+            self.trajectory, self.t_start, self.job, self.job_key = traj, t, job, None
+            self.get_logger().info(f"job of {cycle.duration:.2f} s per cycle started at t = {t:.3f} s at station "
+                                   f"{job.home.name}")
+            return
         self.controller.reset()
         self.trajectory, self.t_start = traj, t
         if self.params["use_safety"]:
@@ -142,7 +305,9 @@ class AxisControlNode(Node):
             return
         if self.pending is not None and np.all(np.isfinite(q)) and t >= start_time(self.pending):
             self._take_pending(t, q)
-        if self.scaled is not None:
+        if self.job is not None:
+            ref = self._step_job(t, q, qd)
+        elif self.scaled is not None:
             target, emergency = self._override(t)
             ref = self.scaled.step(target, self.params["dt"], emergency)
         elif self.trajectory is not None:
@@ -160,6 +325,37 @@ class AxisControlNode(Node):
         self.steps += 1
         if self.steps % self.params["state_every"] == 0:
             self._publish_state(msg, ref, q, qd, out)
+
+    def _step_job(self, t: float, q: np.ndarray, qd: np.ndarray) -> JointReference:
+        """One control period of the safe job; a bad measurement or a controller fault brakes it as well."""
+        if not (np.all(np.isfinite(q)) and np.all(np.isfinite(qd))):
+            state = stop_state(t, "joint state not finite: controlled stop of the job")
+        elif self.controller.fault:
+            state = stop_state(t, f"controller holds the arm ({self.controller.fault}): controlled stop of the job")
+        else:
+            state = self._job_state(t)
+        job = self.job
+        try:
+            ref = job.step(state, self.params["dt"])
+        except RkiError as exc:  # not expected: the inputs are checked; hold where the job stands
+            self.get_logger().error(f"job step failed, holding: {exc}", throttle_duration_sec=1.0)
+            return JointReference(job.reference().q, np.zeros_like(q), np.zeros_like(q))
+        st = job.status
+        key = (st.reaction, st.mode, st.station, st.target, round(st.override, 3))
+        if key != self.job_key or t - self.job_published >= 1.0:
+            if key != self.job_key:
+                self.get_logger().info(f"job: {st.mode.value} at station {st.station or '-'}"
+                                       + (f" -> {st.target}" if st.target else "")
+                                       + f", reaction {st.reaction.name}, override {st.override:.2f}: {st.reason}")
+            self.job_key, self.job_published = key, t
+            self.job_pub.publish(String(data=json.dumps({
+                "t": round(t, 4), "mode": st.mode.value, "station": st.station, "target": st.target,
+                "reaction": st.reaction.name, "override": st.override, "offset_deg": math.degrees(job.offset),
+                "q1_deg": math.degrees(job.q1), "transfers": job.transfers, "retreats": job.retreats,
+                "moving": bool(job.mode in (JobMode.WORK, JobMode.TRANSFER, JobMode.AVOID)
+                               and not job.active.holding),
+                "reason": st.reason})))
+        return ref
 
     def _publish_state(self, msg: JointState, ref: JointReference, q, qd, out) -> None:
         state = AxisControlState(structure=self.params["structure"], joint_names=self.names)

@@ -23,7 +23,8 @@ the protective stop (``rki_manipulator.core.safety_zones.supervise``). An
 unknown or stale arm pose, an arm between stations, a silent sensor or a
 detection without a sector keep the protective stop. The transfer to a
 distant station and the avoidance retreat (reactions (4) and (3) with
-motion, ``SafeJob`` in the core) are not commanded by this node.
+motion, ``SafeJob`` in the core) are not commanded by this node; ``axis_control_node``
+with ``safe_job`` executes them.
 """
 from __future__ import annotations
 
@@ -155,7 +156,8 @@ def state_to_msg(state, stamp, reaction=None, override=None, reason=None) -> Saf
     msg = SafetyState(level=int(state.level), reaction=REACTIONS[state.reaction if reaction is None else reaction],
                       sensors=list(state.triggering),
                       speed_override=float(state.speed_override if override is None else override),
-                      emergency_stop=bool(state.estop_latched), reason=state.reason if reason is None else reason)
+                      emergency_stop=bool(state.estop_latched), reason=state.reason if reason is None else reason,
+                      occupied_sectors=list(state.occupied), located=bool(state.located))
     msg.header.stamp = stamp
     return msg
 

@@ -46,6 +46,9 @@ PARAMS = [
     Param("fault_sensor", "", "Sensor with a scripted fault ('' for none).", read_only=True),
     Param("fault_kind", "silent", "Fault: silent, stuck_active or stuck_clear.", read_only=True),
     Param("fault_window", [0.0, 1e9], "Fault from t_start to t_end [s].", read_only=True),
+    Param("script_from_first_state", False, "Count the scripted times (person_t_start, estop_press, fault_window) "
+          "from the first joint state this node receives instead of from arm time 0, so a scenario starts the same "
+          "however long the nodes take to start.", read_only=True),
     Param("frame_id", "base", "Frame of the cell and the person.", read_only=True),
     Param("sectors", 0, "Angular sectors of the working-area mat (0: one mat 'mat_work'; else >= 3).", 0, 72,
           read_only=True),
@@ -91,6 +94,7 @@ class CellSimNode(Node):
             raise ValueError("person_start needs two values x, y [m]")
         points = [Waypoint(w[i], w[i + 1], w[i + 2], w[i + 3]) for i in range(0, len(w) if len(w) > 1 else 0, 4)]
         self.persons = [PersonModel(tuple(p["person_start"]), points, p["person_t_start"])]
+        self._walk = (tuple(p["person_start"]), points, p["person_t_start"])
         e = p["estop_press"]
         if len(e) not in (1, 2):
             raise ValueError("estop_press needs [t_on, t_off] or one value for never")
@@ -101,6 +105,7 @@ class CellSimNode(Node):
                 raise ValueError(f"fault_sensor '{p['fault_sensor']}' is not one of {list(self.cell.sensor_names)}")
             self.faults = (SensorFault(p["fault_sensor"], p["fault_kind"], *p["fault_window"]),)
         self.next_sample = 0.0
+        self.script_t0: float | None = None if p["script_from_first_state"] else 0.0
         self.pub = self.create_publisher(SafetySensors, "safety_sensors", RELIABLE)
         self.person_pub = self.create_publisher(PointStamped, "person", 10)
         self.map_pub = self.create_publisher(PolygonMap, "cell_map", LATCHED)
@@ -111,6 +116,13 @@ class CellSimNode(Node):
 
     def _on_joint_states(self, msg: JointState) -> None:
         t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        if self.script_t0 is None:  # shift the script to start at this state
+            t0 = self.script_t0 = t
+            start, points, t_start = self._walk
+            self.persons = [PersonModel(start, points, t_start + t0)]
+            self.estop = None if self.estop is None else (self.estop[0] + t0, self.estop[1] + t0)
+            self.faults = tuple(SensorFault(f.sensor, f.kind, f.t_start + t0, f.t_end + t0) for f in self.faults)
+            self.get_logger().info(f"scripted times count from t = {t0:.3f} s (the first joint state)")
         if t + 1e-9 < self.next_sample:
             return
         self.next_sample = (math.floor(t / self.cell.sensor_period + 1e-9) + 1) * self.cell.sensor_period
