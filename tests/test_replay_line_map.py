@@ -4,8 +4,8 @@ bags/mobile_tour also holds line_map_node's outputs as they were accepted:
 the lines of every scan (/scan_lines) and the line map W (/line_map, the last
 message is the map at the end of the tour). The recorded /scan and /pose are
 fed in bag order (a) straight into the cores (scan_to_points,
-extract_lines_tracking, LineMap with the node's default parameters, each scan
-placed with the pose interpolated at its stamp) and (b) into line_map_node
+extract_lines_tracking, LineMap.add_scan with the node's default parameters,
+each scan placed with the pose interpolated at its stamp) and (b) into line_map_node
 over DDS in this process. Both replays must agree with each other exactly and
 with the recording within the tolerances below.
 """
@@ -75,7 +75,8 @@ def replay_cores(inputs) -> tuple[dict[int, Segs], LineMap]:
     tracking = TrackingConfig(eps_max=DEFAULTS["eps_max"], min_points=DEFAULTS["min_points"],
                               min_length=DEFAULTS["min_length"])
     lmap = LineMap(MatchConfig(box_margin=DEFAULTS["box_margin"], max_angle=DEFAULTS["max_angle"],
-                               max_dist=DEFAULTS["max_dist"]))
+                               max_dist=DEFAULTS["max_dist"], fusion=DEFAULTS["fusion"],
+                               evidence_points=DEFAULTS["evidence_points"]))
     per_scan = {}
     for topic, m in inputs:
         if topic != "/scan":
@@ -88,14 +89,13 @@ def replay_cores(inputs) -> tuple[dict[int, Segs], LineMap]:
         lines = extract_lines_tracking(pts, tracking)
         per_scan[stamp_ns(m)] = [(s.x1, s.y1, s.x2, s.y2) for s in lines.world]
         if at[3] <= DEFAULTS["max_pose_sigma"]:
-            for seg in lines.world:
-                lmap.add(seg)
+            lmap.add_scan(lines.world, pts)
     return per_scan, lmap
 
 
 def final_lines(lmap: LineMap) -> list[tuple[Segs, int]]:
-    k = DEFAULTS["min_observations"]
-    return [((m.segment.x1, m.segment.y1, m.segment.x2, m.segment.y2), m.count) for m in lmap.lines if m.count >= k]
+    return [((m.segment.x1, m.segment.y1, m.segment.x2, m.segment.y2), m.count)
+            for m in lmap.kept(DEFAULTS["min_observations"], DEFAULTS["max_misses"])]
 
 
 def replay_node(rclpy_context, spin_until, inputs) -> tuple[dict[int, Segs], LineMapMsg]:

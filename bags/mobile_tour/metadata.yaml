@@ -2,33 +2,11 @@ rosbag2_bagfile_information:
   version: 9
   storage_identifier: mcap
   duration:
-    nanoseconds: 72460000000
+    nanoseconds: 72420000000
   starting_time:
     nanoseconds_since_epoch: 20000000
-  message_count: 20021
+  message_count: 20008
   topics_with_message_count:
-  - topic_metadata:
-      name: /odom
-      type: nav_msgs/msg/Odometry
-      serialization_format: cdr
-      offered_qos_profiles:
-      - history: unknown
-        depth: 0
-        reliability: reliable
-        durability: volatile
-        deadline:
-          sec: 9223372036
-          nsec: 854775807
-        lifespan:
-          sec: 9223372036
-          nsec: 854775807
-        liveliness: automatic
-        liveliness_lease_duration:
-          sec: 9223372036
-          nsec: 854775807
-        avoid_ros_namespace_conventions: false
-      type_description_hash: RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-    message_count: 3624
   - topic_metadata:
       name: /floor
       type: std_msgs/msg/Int32
@@ -72,7 +50,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
-    message_count: 3625
+    message_count: 3622
   - topic_metadata:
       name: /imu
       type: sensor_msgs/msg/Imu
@@ -94,7 +72,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b
-    message_count: 3625
+    message_count: 3622
   - topic_metadata:
       name: /joint_states
       type: sensor_msgs/msg/JointState
@@ -116,7 +94,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e
-    message_count: 3625
+    message_count: 3623
   - topic_metadata:
       name: /landmarks
       type: rki_msgs/msg/LandmarkArray
@@ -184,6 +162,28 @@ rosbag2_bagfile_information:
       type_description_hash: RIHS01_92a072b7a4c0c7cc4c8c7904e077f1e0c538ecdfd77c74a6aa8fd86b34788a3a
     message_count: 14
   - topic_metadata:
+      name: /odom
+      type: nav_msgs/msg/Odometry
+      serialization_format: cdr
+      offered_qos_profiles:
+      - history: unknown
+        depth: 0
+        reliability: reliable
+        durability: volatile
+        deadline:
+          sec: 9223372036
+          nsec: 854775807
+        lifespan:
+          sec: 9223372036
+          nsec: 854775807
+        liveliness: automatic
+        liveliness_lease_duration:
+          sec: 9223372036
+          nsec: 854775807
+        avoid_ros_namespace_conventions: false
+      type_description_hash: RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0
+    message_count: 3622
+  - topic_metadata:
       name: /pose
       type: geometry_msgs/msg/PoseWithCovarianceStamped
       serialization_format: cdr
@@ -204,7 +204,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e
-    message_count: 3623
+    message_count: 3621
   - topic_metadata:
       name: /scan
       type: sensor_msgs/msg/LaserScan
@@ -226,7 +226,7 @@ rosbag2_bagfile_information:
           nsec: 854775807
         avoid_ros_namespace_conventions: false
       type_description_hash: RIHS01_64c191398013af96509d518dac71d5164f9382553fce5c1f8cca5be7924bd828
-    message_count: 725
+    message_count: 724
   - topic_metadata:
       name: /scan_lines
       type: rki_msgs/msg/LineSegmentArray
@@ -280,7 +280,7 @@ rosbag2_bagfile_information:
     starting_time:
       nanoseconds_since_epoch: 20000000
     duration:
-      nanoseconds: 72460000000
-    message_count: 20021
+      nanoseconds: 72420000000
+    message_count: 20008
   custom_data: {}
   ros_distro: jazzy

@@ -67,8 +67,18 @@ PARAMS = [
           read_only=True),
     Param("box_margin", 0.1, "Line matching: half-width of the bounding box (Linienumrahmung) [m].", 0.0, 5.0,
           read_only=True),
-    Param("min_observations", 2, "Lines seen fewer times are not published (seen once: likely clutter) [1].", 1,
+    Param("fusion", "lecture", "Line matching: how two matching lines are fused: lecture (the construction with "
+          "B, B', C, C') or moments (the least-squares line through both lines' points; on a real scanner's log "
+          "closer to the scan points, see rki_mobile.core.lines.matching).", read_only=True),
+    Param("min_observations", 2, "Lines seen fewer times are not published when a later scan saw through them "
+          "more than max_misses times (seen once and contradicted: likely clutter such as a person) [1].", 1,
           1000, read_only=True),
+    Param("max_misses", 0, "A line seen fewer than min_observations times is published only while no more than "
+          "this many scans saw through it (-1: publish only lines seen min_observations times) [1].", -1, 1000,
+          read_only=True),
+    Param("evidence_points", 5, "A scan's points within max_dist of a line of W that no line of the scan fused "
+          "into count as one more observation of it when there are at least this many; as many beams crossing "
+          "it count as having seen through it [1].", 1, 1000, read_only=True),
     Param("laser_mount", [0.0, 0.0, 0.0], "Laser position and yaw in base_link [m, m, rad].", read_only=True),
     Param("max_pose_sigma", 0.1, "Scans are only integrated while the pose's position std is below this [m].",
           1e-4, 100.0, read_only=True),
@@ -113,7 +123,8 @@ class LineMapNode(Node):
             raise ValueError("laser_mount needs x, y, yaw")
         self.tracking = TrackingConfig(eps_max=p["eps_max"], min_points=p["min_points"], min_length=p["min_length"])
         self.split = SplitMergeConfig(split_dist=p["split_dist"], base=self.tracking)
-        self.match = MatchConfig(box_margin=p["box_margin"], max_angle=p["max_angle"], max_dist=p["max_dist"])
+        self.match = MatchConfig(box_margin=p["box_margin"], max_angle=p["max_angle"], max_dist=p["max_dist"],
+                                 fusion=p["fusion"], evidence_points=p["evidence_points"])
         self.maps: dict[int, LineMap] = {}
         self.scans: dict[int, int] = {}
         self.floor = 0
@@ -220,11 +231,10 @@ class LineMapNode(Node):
         if self.n_scan % self.params["scan_stride"]:
             return
         lmap = self.maps.setdefault(self.floor, LineMap(self.match))
-        for seg in lines.world:
-            try:
-                lmap.add(seg)
-            except RkiError as exc:   # a zero-length line from a degenerate fit
-                self.get_logger().warning(f"line refused: {exc}", throttle_duration_sec=2.0)
+        # fuse the scan's lines, then count its points as evidence for (or against) the other lines of W
+        ev = lmap.add_scan(lines.world, pts)
+        if ev.refused:   # a zero-length line from a degenerate fit
+            self.get_logger().warning(f"{ev.refused} line(s) refused: {ev.reasons[0]}", throttle_duration_sec=2.0)
         self.counts["integrated"] += 1
         self.counts["lines"] += len(lines.world)
         self.scans[self.floor] = self.scans.get(self.floor, 0) + 1
@@ -257,8 +267,7 @@ class LineMapNode(Node):
         if self.building is None or lmap is None:
             return
         try:
-            topo, gaps = topology_from_lines(lmap.segments(self.params["min_observations"]), self.building,
-                                             self.floor)
+            topo, gaps = topology_from_lines(lmap.segments(*self._keep_rule()), self.building, self.floor)
         except RkiError as exc:
             self.get_logger().warning(f"line_topology: {exc}", throttle_duration_sec=30.0)
             return
@@ -276,12 +285,11 @@ class LineMapNode(Node):
         lmap = self.maps.get(self.floor)
         if lmap is None:
             return
-        k = self.params["min_observations"]
         msg = LineMapMsg(floor=self.floor, scans_integrated=int(self.scans.get(self.floor, 0)))
         msg.header.frame_id = self.params["map_frame"]
         if self.last_stamp is not None:
             msg.header.stamp = self.last_stamp
-        msg.lines = [segment_msg(m.segment, i + 1, m.count) for i, m in enumerate(lmap.lines) if m.count >= k]
+        msg.lines = [segment_msg(m.segment, i + 1, m.count) for i, m in enumerate(lmap.kept(*self._keep_rule()))]
         self.map_pub.publish(msg)
         marker = Marker(ns="line_map", id=self.floor, type=Marker.LINE_LIST, action=Marker.ADD)
         marker.header = msg.header
@@ -291,6 +299,11 @@ class LineMapNode(Node):
         for ln in msg.lines:
             marker.points.extend([ln.start, ln.end])
         self.marker_pub.publish(MarkerArray(markers=[marker]))
+
+    def _keep_rule(self) -> tuple[int, int | None]:
+        """(min_count, max_misses) of the published lines."""
+        misses = self.params["max_misses"]
+        return self.params["min_observations"], (None if misses < 0 else misses)
 
     def _log_counts(self) -> None:
         c = self.counts

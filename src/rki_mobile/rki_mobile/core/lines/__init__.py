@@ -6,7 +6,7 @@ world model W by line matching (:mod:`.matching`), W + building description ->
 topological map (:mod:`.topology_from_lines`), and teach-in of named places
 (:mod:`.teach_in`). No ROS imports.
 """
-from rki_mobile.core.lines.matching import LineMap, MapLine, MatchConfig, fuse_lecture
+from rki_mobile.core.lines.matching import LineMap, MapLine, MatchConfig, ScanEvidence, fuse_lecture, fuse_moments
 from rki_mobile.core.lines.scan import LineSegment, ScanPoints, SkipCounts, scan_to_points
 from rki_mobile.core.lines.split_merge import SplitMergeConfig, extract_lines_split_merge
 from rki_mobile.core.lines.teach_in import Place, TeachIn
@@ -18,8 +18,8 @@ from rki_mobile.core.lines.tracking import (LineExtraction, TrackingConfig, extr
 
 __all__ = [
     "BuildingDesc", "DoorConfig", "ElevatorDesc", "GapCandidate", "LineExtraction", "LineMap",
-    "LineSegment", "MapLine", "MatchConfig", "Place", "RegionDesc", "ScanPoints", "SkipCounts",
+    "LineSegment", "MapLine", "MatchConfig", "Place", "RegionDesc", "ScanEvidence", "ScanPoints", "SkipCounts",
     "SplitMergeConfig", "TeachIn", "TrackingConfig", "compare_doors", "extract_lines_split_merge",
-    "extract_lines_tracking", "find_gaps", "fuse_lecture", "lecture_fit", "scan_to_points",
+    "extract_lines_tracking", "find_gaps", "fuse_lecture", "fuse_moments", "lecture_fit", "scan_to_points",
     "topology_from_lines",
 ]
