@@ -218,3 +218,27 @@ def test_job_state_is_published(rclpy_context, spin_until):
     assert tr["target"] == "B" and tr["reaction"] == "WORK_DISTANT" and "mat_work_315" in tr["reason"]
     probe.destroy_node()
     node.destroy_node()
+
+
+def test_no_clear_station_makes_the_arm_turn_away_and_hold(rclpy_context):
+    """Reaction (3) in the node: persons beside A (mat_work_045) and beside B (mat_work_135): no station is
+    clear, so the arm at A turns away from the one near it (clockwise, within offset_range) and holds."""
+    robot = load_robot("kr160")
+    node = AxisControlNode(context=rclpy_context, parameter_overrides=params(offset_range_deg=[-30.0, 171.5],
+                                                                            avoid_angle_deg=20.0))
+    drv = Driver(node, robot)
+    job = quintic_joint_move(robot, Q0, Q0 + np.radians([0.0, 8.0, -6.0, 0.0, 5.0, 0.0]), 1.0)
+    node._on_trajectory(trajectory_to_msg(job, [j.name for j in robot.joints], "base"))
+    drv.run(0.3, lambda t: safety(t))
+    both = lambda t: safety(t, 3, ["mat_work_045", "mat_work_135"], occupied=["mat_work_045", "mat_work_135"],  # noqa: E731
+                            reason="level 3: working area (mat_work_045, mat_work_135)")
+    drv.run(0.6, both)
+    assert node.job.mode is JobMode.AVOID and node.job.status.reaction.name == "AVOID"
+    q1_start, q1 = drv.q[0], []
+    for _ in range(100):
+        drv.run(0.1, both)
+        q1.append(drv.q[0])
+    assert node.job.mode is JobMode.HOLD and node.job.status.reaction.name == "AVOID" and node.job.transfers == 0
+    assert np.all(np.diff(q1) <= 1e-12), "the arm turned back towards the person"
+    assert q1_start - q1[-1] >= math.radians(20.0) - 1e-9
+    node.destroy_node()
