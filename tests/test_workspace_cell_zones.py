@@ -39,7 +39,7 @@ def inside(p, poly) -> bool:
     return c
 
 
-def test_arm_works_at_the_distant_station_and_returns(launched, rclpy_context, spin_until):
+def test_arm_works_at_the_distant_station_and_returns(launched, rclpy_context, spin_until, tmp_path):
     import yaml
 
     from rki_manipulator.core.kinematics import frame_transforms
@@ -47,7 +47,9 @@ def test_arm_works_at_the_distant_station_and_returns(launched, rclpy_context, s
     spec = yaml.safe_load(LAUNCH.read_text())
     cell = next(n for n in spec["nodes"] if n["name"] == "cell_sim")["parameters"]
     assert cell["script_from_first_state"], "the scenario must not depend on how long the nodes take to start"
-    launched(LAUNCH)
+    bag_dir = tmp_path / "bag"
+    next(n for n in spec["nodes"] if n["name"] == "recorder")["parameters"]["output"] = str(bag_dir)
+    proc = launched(yaml.safe_dump(spec))
     robot = load_robot("kr160")
     probe = Node("probe", context=rclpy_context)
     control: list[AxisControlState] = []
@@ -130,3 +132,13 @@ def test_arm_works_at_the_distant_station_and_returns(launched, rclpy_context, s
         f"{tc[late][np.argmax(speed[late])]:.3f} s (NOT-AUS at {t_estop:.3f} s; speeds "
         f"{np.round(speed[late][:20], 4).tolist()})")
     probe.destroy_node()
+
+    # --- the safety state and what the job did are recorded
+    import signal
+
+    from rki_sim_bridge.bags import Bag
+    proc.send_signal(signal.SIGINT)
+    proc.wait(timeout=30)
+    counts = {t: i.message_count for t, i in Bag(bag_dir).topics.items()}
+    for topic in ("/safety_state", "/safe_job_state", "/safety_sensors", "/person", "/axis_control_state"):
+        assert counts.get(topic, 0) > 0, f"{topic} not recorded: {counts}"

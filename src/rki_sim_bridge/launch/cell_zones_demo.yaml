@@ -77,3 +77,11 @@ nodes:
       offset_range_deg: [0.0, 171.5]
       sector_radius: 1.6
       clearance: 1.193
+  - name: recorder
+    package: rki_sim_bridge
+    executable: bag_recorder_node
+    parameters:
+      output: build/demo/cell_zones_%Y%m%d-%H%M%S/bag   # relative to where the launcher runs
+      topics: [/safety_state, /safety_sensors, /safe_job_state, /person, /axis_control_state, /cell_map]
+      use_sim_time: true
+      compression: zstd
