@@ -31,7 +31,8 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     attribute ``exit_code`` ends the loop and that code is returned (a
     one-shot client, for example). A configuration error raised by the node's
     constructor is logged and returns 2. A stop that hangs is ended by a
-    watchdog (see ``_watchdog``); SIGUSR1 prints the stacks of every thread.
+    watchdog (see ``_watchdog``; a node attribute ``stop_grace_s`` replaces
+    ``STOP_GRACE_S``); SIGUSR1 prints the stacks of every thread.
 
     Returns:
         The process exit code.
@@ -39,9 +40,12 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = []
 
+    def grace() -> float:   # a node whose stop does real work (closing a bag) may ask for longer
+        return float(getattr(node, "stop_grace_s", STOP_GRACE_S))
+
     def request_stop(*_args) -> None:
         stop.append(True)
-        _watchdog()
+        _watchdog(grace())
 
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, request_stop)
@@ -65,12 +69,12 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         print(f"[FATAL] {exc}", file=sys.stderr)
         code = 2
     finally:
-        _watchdog()
+        _watchdog(grace())
         if node is not None:
             node.destroy_node()
-        _watchdog()
+        _watchdog(grace())
         executor.shutdown()
-        _watchdog()
+        _watchdog(grace())
         rclpy.try_shutdown()
         faulthandler.cancel_dump_traceback_later()
     return code

@@ -286,9 +286,17 @@ def test_destroy_stops_the_server_and_frees_the_port(rclpy_context, spin_until):
     assert spin_until([fox], lambda: bool(client.ops), 5.0)
     fox.destroy_node()
     assert spin_until([], lambda: client.closed, 5.0)
-    with socket.socket() as s:
-        s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
-        s.bind(("127.0.0.1", port))
+
+    def can_bind() -> bool:
+        with socket.socket() as s:
+            s.setsockopt(socket.SOL_SOCKET, socket.SO_REUSEADDR, 1)
+            try:
+                s.bind(("127.0.0.1", port))
+            except OSError:
+                return False
+            return True
+    # the SDK closes its listener on its own runtime thread: within a moment, not necessarily at once
+    assert spin_until([], can_bind, 3.0), f"port {port} still in use after destroy_node"
 
 
 def test_port_in_use_and_bad_exclude_are_configuration_errors(rclpy_context):

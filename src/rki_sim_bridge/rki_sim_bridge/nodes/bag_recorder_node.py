@@ -99,6 +99,9 @@ def message_class(msgtype: str):
 class BagRecorderNode(Node):
     """Records topics raw into a rosbag2 MCAP bag; see the module docstring."""
 
+    #: Closing a large bag (last chunk, summary, metadata.yaml) may take longer than a plain node's stop.
+    stop_grace_s = 30.0
+
     def __init__(self, **kwargs) -> None:
         super().__init__("bag_recorder", **kwargs)
         p = self.params = declare_all(self, PARAMS)
