@@ -175,27 +175,25 @@ def test_scan_waits_for_the_pose_after_its_stamp(rclpy_context, spin_until):
     assert walls == pytest.approx([0.0, 2.0], abs=0.01), walls   # held at the old pose they would be at -0.1, 1.9
 
 
-def test_lines_seen_once_are_published_until_a_scan_sees_through_them(rclpy_context, spin_until):
+@pytest.mark.parametrize("misses, expect", [(0, 2), (-1, 0)])
+def test_lines_seen_once_are_published_until_a_scan_sees_through_them(rclpy_context, spin_until, misses, expect):
     """One scan of the corridor: both walls published though seen once (nothing contradicts them); with
     max_misses -1 (count only) they are withheld."""
     from rclpy.parameter import Parameter
-    for misses, expect in ((0, 2), (-1, 0)):
-        node = LineMapNode(context=rclpy_context, parameter_overrides=[Parameter("max_misses", value=misses)])
-        probe = Node("probe", context=rclpy_context)
-        pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
-        scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-        maps: list[LineMap] = []
-        probe.create_subscription(LineMap, "line_map", maps.append, GRAPH_QOS)
-        assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
-                          and scan_pub.get_subscription_count() > 0, 5.0)
-        pose_pub.publish(pose_msg(2.0, 0.99))
-        pose_pub.publish(pose_msg(2.0, 1.01))
-        assert spin_until([node, probe], lambda: len(node.history) == 2, 2.0)
-        scan_pub.publish(corridor_scan(2.0, 1.0, 0.002, np.random.default_rng(3)))
-        assert spin_until([node, probe], lambda: node.counts["integrated"] == 1, 2.0)
-        node._publish_map()
-        assert spin_until([node, probe], lambda: bool(maps), 2.0)
-        walls = [ln for ln in maps[-1].lines if abs(ln.end.y - ln.start.y) < 0.05]
-        assert len(walls) == expect and all(ln.observations == 1 for ln in walls), (misses, maps[-1].lines)
-        probe.destroy_node()
-        node.destroy_node()
+    node = LineMapNode(context=rclpy_context, parameter_overrides=[Parameter("max_misses", value=misses)])
+    probe = Node("probe", context=rclpy_context)
+    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
+    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
+    maps: list[LineMap] = []
+    probe.create_subscription(LineMap, "line_map", maps.append, GRAPH_QOS)
+    assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
+                      and scan_pub.get_subscription_count() > 0, 5.0)
+    pose_pub.publish(pose_msg(2.0, 0.99))
+    pose_pub.publish(pose_msg(2.0, 1.01))
+    assert spin_until([node, probe], lambda: len(node.history) == 2, 2.0)
+    scan_pub.publish(corridor_scan(2.0, 1.0, 0.002, np.random.default_rng(3)))
+    assert spin_until([node, probe], lambda: node.counts["integrated"] == 1, 2.0)
+    node._publish_map()
+    assert spin_until([node, probe], lambda: bool(maps), 2.0)
+    walls = [ln for ln in maps[-1].lines if abs(ln.end.y - ln.start.y) < 0.05]
+    assert len(walls) == expect and all(ln.observations == 1 for ln in walls), maps[-1].lines
