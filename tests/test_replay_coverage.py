@@ -21,8 +21,6 @@ the poses it had received by the time its progress timer fired).
 """
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from geometry_msgs.msg import PoseWithCovarianceStamped
@@ -40,7 +38,7 @@ from replay import bag_dir, read, stamp_ns
 from rki_mobile.conversions import floor_geometry, regions_from_polygon_msg, yaw_of
 from rki_mobile.core.coverage import henrich_graf
 from rki_mobile.core.coverage.grid import build_grid
-from rki_mobile.core.coverage.run import DONE, CoverageRun, RunConfig
+from rki_mobile.core.coverage.run import DONE, RUNNING, CoverageRun, RunConfig
 from rki_mobile.nodes.coverage_node import PARAMS, CoverageNode, room_map
 from rki_mobile.nodes.topology_node import GRAPH_QOS
 from rki_mobile.pose_history import PoseHistory
@@ -88,7 +86,6 @@ def replay_cores(bag) -> tuple[list[np.ndarray], CoverageRun, list[tuple[int, in
                       RunConfig(reach_tolerance=DEFAULTS["reach_tolerance"],
                                 waypoint_margin=RECORDED["waypoint_margin"], max_replans=DEFAULTS["max_replans"]))
     paths, covered = [run.waypoints.copy()], []
-    mx, my, myaw = DEFAULTS["laser_mount"]
     for topic, m in bag["after"]:
         if topic == "/pose":
             p = m.pose.pose
@@ -97,15 +94,11 @@ def replay_cores(bag) -> tuple[list[np.ndarray], CoverageRun, list[tuple[int, in
             covered.append((stamp_ns(m), run.counts()["covered"]))
             continue
         at = history.at(stamp_ns(m) * 1e-9)
-        if at is None or run.state != "running":
+        if at is None or run.state != RUNNING:
             continue
         x, y, yaw, _ = at
-        c, s = math.cos(yaw), math.sin(yaw)
-        ranges = np.asarray(m.ranges, dtype=float)
-        angles = yaw + myaw + m.angle_min + m.angle_increment * np.arange(len(ranges))
-        with np.errstate(invalid="ignore"):
-            ranges = np.where((ranges >= m.range_min) & (ranges <= m.range_max), ranges, np.inf)
-        result = run.on_scan((x + c * mx - s * my, y + s * mx + c * my), (x, y, yaw), angles, ranges)
+        result = run.on_laser((x, y, yaw), tuple(DEFAULTS["laser_mount"]), m.ranges, m.angle_min,
+                              m.angle_increment, m.range_min, m.range_max)
         if result.blocked and run.replan(result.blocked, run.grid.cell_of((x, y))):
             paths.append(run.waypoints.copy())
     return paths, run, covered

@@ -100,6 +100,8 @@ def polygon_segments(poly: MapPolygon) -> list[tuple[float, float, float, float]
 def floor_geometry(msg: PolygonMap) -> dict[int, tuple[list, list]]:
     """Per floor of the world map: (wall segments (x0, y0, x1, y1), obstacle polygons [(x, y), ...]).
 
+    Obstacles are passed on as they are (a degenerate one is the consumer's to refuse).
+
     Raises:
         ValueError: a polygon has a non-finite vertex (the message names it).
     """
@@ -111,7 +113,7 @@ def floor_geometry(msg: PolygonMap) -> dict[int, tuple[list, list]]:
         walls, obstacles = geometry.setdefault(int(poly.floor), ([], []))
         if poly.kind == MapPolygon.KIND_WALL:
             walls.extend(polygon_segments(poly))
-        elif poly.kind == MapPolygon.KIND_OBSTACLE and len(pts) >= 3:
+        elif poly.kind == MapPolygon.KIND_OBSTACLE:
             obstacles.append(pts)
     return geometry
 

@@ -54,20 +54,28 @@ def pose_msg(x: float, t: float, sigma: float = 0.01) -> PoseWithCovarianceStamp
     return msg
 
 
-def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_until):
-    """Scans along a corridor give two long map lines at y = 0 and y = 2; NaN scans and scans without pose are skipped."""
-    node = LineMapNode(context=rclpy_context)
+def connected(rclpy_context, spin_until, outputs=(), **params):
+    """line_map_node and a probe publishing pose and scan, with lists of the ``outputs`` (topic, type, QoS)."""
+    from rclpy.parameter import Parameter
+    node = LineMapNode(context=rclpy_context, parameter_overrides=[Parameter(k, value=v) for k, v in params.items()])
     probe = Node("probe", context=rclpy_context)
     pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
     scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-    maps: list[LineMap] = []
-    per_scan: list[LineSegmentArray] = []
-    markers: list[MarkerArray] = []
-    probe.create_subscription(LineMap, "line_map", maps.append, GRAPH_QOS)
-    probe.create_subscription(LineSegmentArray, "scan_lines", per_scan.append, qos_profile_sensor_data)
-    probe.create_subscription(MarkerArray, "line_map_markers", markers.append, GRAPH_QOS)
-    assert spin_until([node, probe], lambda: node.count_subscribers("line_map") >= 0 and
-                      pose_pub.get_subscription_count() > 0 and scan_pub.get_subscription_count() > 0, 5.0)
+    got = {}
+    for topic, kind, qos in outputs:
+        got[topic] = []
+        probe.create_subscription(kind, topic, got[topic].append, qos)
+    assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
+                      and scan_pub.get_subscription_count() > 0, 5.0)
+    return node, probe, pose_pub, scan_pub, got
+
+
+def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_until):
+    """Scans along a corridor give two long map lines at y = 0 and y = 2; NaN scans and scans without pose are skipped."""
+    node, probe, pose_pub, scan_pub, got = connected(rclpy_context, spin_until, [
+        ("line_map", LineMap, GRAPH_QOS), ("scan_lines", LineSegmentArray, qos_profile_sensor_data),
+        ("line_map_markers", MarkerArray, GRAPH_QOS)])
+    maps, per_scan, markers = got["line_map"], got["scan_lines"], got["line_map_markers"]
     rng = np.random.default_rng(4)
     scan_pub.publish(corridor_scan(1.0, 0.5, 0.005, rng))            # no pose yet: waits, then skipped, counted
     assert spin_until([node, probe], lambda: node.counts["scans"] == 1 and len(node.pending) == 1, 2.0)
@@ -103,12 +111,7 @@ def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_unt
 
 def test_uncertain_pose_is_not_integrated(rclpy_context, spin_until):
     """With a pose std above max_pose_sigma the per-scan lines are published but W stays empty."""
-    node = LineMapNode(context=rclpy_context)
-    probe = Node("probe", context=rclpy_context)
-    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
-    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-    assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
-                      and scan_pub.get_subscription_count() > 0, 5.0)
+    node, probe, pose_pub, scan_pub, _ = connected(rclpy_context, spin_until)
     pose_pub.publish(pose_msg(2.0, 1.0, sigma=0.5))
     pose_pub.publish(pose_msg(2.0, 1.04, sigma=0.5))
     assert spin_until([node, probe], lambda: len(node.history) == 2, 2.0)
@@ -151,19 +154,13 @@ def test_line_topology_finds_the_door_between_two_rooms(rclpy_context, spin_unti
 
 def test_scan_waits_for_the_pose_after_its_stamp(rclpy_context, spin_until):
     """A scan that arrives before the pose after its stamp is placed by interpolation once that pose is there."""
-    node = LineMapNode(context=rclpy_context)
-    probe = Node("probe", context=rclpy_context)
-    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
-    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-    per_scan: list[LineSegmentArray] = []
-    probe.create_subscription(LineSegmentArray, "scan_lines", per_scan.append, qos_profile_sensor_data)
-    assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
-                      and scan_pub.get_subscription_count() > 0, 5.0)
+    node, probe, pose_pub, scan_pub, got = connected(
+        rclpy_context, spin_until, [("scan_lines", LineSegmentArray, qos_profile_sensor_data)])
+    per_scan = got["scan_lines"]
     # the robot is at y = 1 - 0.1 at t = 1.0 and at y = 1 + 0.1 at t = 1.04: at the scan's t = 1.02 it is at y = 1
-    for t, dy in ((1.0, -0.1),):
-        m = pose_msg(2.0, t)
-        m.pose.pose.position.y += dy
-        pose_pub.publish(m)
+    early = pose_msg(2.0, 1.0)
+    early.pose.pose.position.y -= 0.1
+    pose_pub.publish(early)
     assert spin_until([node, probe], lambda: len(node.history) == 1, 2.0)
     scan_pub.publish(corridor_scan(2.0, 1.02, 0.0, np.random.default_rng(1)))
     assert spin_until([node, probe], lambda: len(node.pending) == 1, 2.0)
@@ -179,15 +176,9 @@ def test_scan_waits_for_the_pose_after_its_stamp(rclpy_context, spin_until):
 def test_lines_seen_once_are_published_until_a_scan_sees_through_them(rclpy_context, spin_until, misses, expect):
     """One scan of the corridor: both walls published though seen once (nothing contradicts them); with
     max_misses -1 (count only) they are withheld."""
-    from rclpy.parameter import Parameter
-    node = LineMapNode(context=rclpy_context, parameter_overrides=[Parameter("max_misses", value=misses)])
-    probe = Node("probe", context=rclpy_context)
-    pose_pub = probe.create_publisher(PoseWithCovarianceStamped, "pose", 50)
-    scan_pub = probe.create_publisher(LaserScan, "scan", qos_profile_sensor_data)
-    maps: list[LineMap] = []
-    probe.create_subscription(LineMap, "line_map", maps.append, GRAPH_QOS)
-    assert spin_until([node, probe], lambda: pose_pub.get_subscription_count() > 0
-                      and scan_pub.get_subscription_count() > 0, 5.0)
+    node, probe, pose_pub, scan_pub, got = connected(rclpy_context, spin_until, [("line_map", LineMap, GRAPH_QOS)],
+                                                     max_misses=misses)
+    maps = got["line_map"]
     pose_pub.publish(pose_msg(2.0, 0.99))
     pose_pub.publish(pose_msg(2.0, 1.01))
     assert spin_until([node, probe], lambda: len(node.history) == 2, 2.0)

@@ -51,12 +51,14 @@ from rki_manipulator.core.kinematics import forward_kinematics
 from rki_manipulator.core.model import load_robot
 from rki_manipulator.core.safety import Reaction, TimeScaledTrajectory
 from rki_manipulator.core.safety import SafetyState as CoreSafetyState
-from rki_manipulator.core.safety_zones import JobMode, SafeJob, Sector, Station, ZoneLayout
+from rki_manipulator.core.safety_zones import JobMode, SafeJob, ZoneLayout
 from rki_manipulator.core.trajectory import JointReference
 from rki_manipulator.core.trajectory import JointTrajectory as CoreTrajectory
+from rki_manipulator.nodes.safety_node import REACTIONS as SAFETY_REACTIONS
 from rki_manipulator.nodes.trajectory_node import LATCHED
 from rki_manipulator.ros_params import Param, declare_all
 from rki_manipulator.spin import run_node
+from rki_manipulator.zone_params import ZONE_PARAMS, zone_layout
 
 PARAMS = [
     Param("robot", "kr160", "Robot table the controller uses as its model (shipped name or YAML path).",
@@ -80,19 +82,6 @@ PARAMS = [
           "return home. Needs use_safety.", read_only=True),
     Param("job_cycle", "reverse", "How the job trajectory becomes a cycle: 'reverse' (the trajectory, then the same "
           "backwards) or 'closed' (its first and last samples must already agree).", read_only=True),
-    Param("sector_sensors", [""], "Sector mats of the working area (as in safety_node; each its own sector). [''] "
-          "for none.", read_only=True),
-    Param("sector_spans_deg", [0.0], "Azimuth span about the base of each sector sensor: lo, hi per sensor [deg].",
-          read_only=True),
-    Param("station_names", ["A", "B"], "The job's stations; the first is the home station.", read_only=True),
-    Param("station_offsets_deg", [0.0, 150.0], "Joint-1 offset of the job at each station [deg].", read_only=True),
-    Param("offset_range_deg", [0.0, 171.5], "Joint-1 offsets of normal operation [lo, hi] (stations, transfers, "
-          "retreats) [deg].", read_only=True),
-    Param("arm_half_width_deg", 0.0, "Azimuth half-width of the arm about joint 1 [deg].", 0.0, 89.0,
-          read_only=True),
-    Param("sector_radius", 1.6, "Inner radius of the sector mats [m].", 0.1, 20.0, read_only=True),
-    Param("clearance", 1.193, "Floor distance the arm keeps from a located person's sectors [m] (< sector_radius).",
-          0.01, 20.0, read_only=True),
     Param("distant_override", 0.2, "Job override while working at a station far from the person (reaction 4) [-].",
           0.01, 1.0, read_only=True),
     Param("transfer_speed", 0.3, "Tool speed bound of transfers and retreats [m/s].", 0.01, 2.0, read_only=True),
@@ -103,43 +92,13 @@ PARAMS = [
     Param("distant_work", True, "With safe_job: allow reaction (4), the transfer to a distant station.",
           read_only=True),
     Param("avoid", True, "With safe_job: allow reaction (3), the turn away from the person.", read_only=True),
+    *ZONE_PARAMS,   # the stations and sectors, as in safety_node
 ]
 STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 
-#: rki_msgs/SafetyState reactions -> core reactions.
-REACTIONS = {SafetyState.REACTION_NONE: Reaction.NONE, SafetyState.REACTION_WARNING: Reaction.WARNING,
-             SafetyState.REACTION_REDUCED_SPEED: Reaction.REDUCED_SPEED, SafetyState.REACTION_AVOID: Reaction.AVOID,
-             SafetyState.REACTION_WORK_DISTANT: Reaction.WORK_DISTANT,
-             SafetyState.REACTION_PROTECTIVE_STOP: Reaction.PROTECTIVE_STOP, SafetyState.REACTION_STOP: Reaction.SHUTDOWN}
-def job_layout(p) -> ZoneLayout:
-    """ZoneLayout of the safe_job parameters; ValueError naming the entry on a mistake."""
-    sensors = [n for n in p["sector_sensors"] if n]
-    spans = list(p["sector_spans_deg"])
-    if not sensors:
-        raise ValueError("safe_job needs sector_sensors (the sector mats of the working area, as in safety_node)")
-    if len(set(sensors)) != len(sensors):
-        raise ValueError(f"sector_sensors must be unique, got {sensors}")
-    if len(spans) != 2 * len(sensors) or not all(math.isfinite(v) for v in spans):
-        raise ValueError(f"sector_spans_deg needs finite lo, hi per sector sensor: {2 * len(sensors)} values for "
-                         f"{sensors}, got {spans}")
-    names, offsets = list(p["station_names"]), list(p["station_offsets_deg"])
-    if not names or len(names) != len(offsets) or not all(names):
-        raise ValueError(f"station_names and station_offsets_deg need equal, non-zero lengths and non-empty names, "
-                         f"got {names}, {offsets}")
-    rng = list(p["offset_range_deg"])
-    if len(rng) != 2 or not all(math.isfinite(v) for v in rng) or rng[0] > rng[1]:
-        raise ValueError(f"offset_range_deg needs [lo, hi] with finite lo <= hi [deg], got {rng}")
-    rad = math.radians
-    try:
-        sectors = tuple(Sector(n, rad(spans[2 * i]), rad(spans[2 * i + 1])) for i, n in enumerate(sensors))
-        stations = tuple(Station(n, rad(o)) for n, o in zip(names, offsets))
-        return ZoneLayout(sectors, stations, p["sector_radius"], p["clearance"], (rad(rng[0]), rad(rng[1])),
-                          rad(p["arm_half_width_deg"]))
-    except RkiError as exc:
-        raise ValueError(f"safe_job: {exc}") from exc
-
-
+#: rki_msgs/SafetyState reactions -> core reactions (the inverse of safety_node's table).
+REACTIONS = {msg: core for core, msg in SAFETY_REACTIONS.items()}
 def closed_cycle(traj: CoreTrajectory) -> CoreTrajectory:
     """The trajectory followed by itself backwards (q(T - t), -q'(T - t), q''(T - t)): a cycle."""
     rev = slice(-2, None, -1)
@@ -209,7 +168,7 @@ class AxisControlNode(Node):
                 raise ValueError("safe_job needs use_safety: true (the job runs under the safety state)")
             if p["job_cycle"] not in ("reverse", "closed"):
                 raise ValueError(f"job_cycle '{p['job_cycle']}' must be 'reverse' or 'closed'")
-            self.layout = job_layout(p)
+            self.layout = zone_layout(p, "safe_job")
             self.job_pub = self.create_publisher(String, "safe_job_state", STATE_QOS)
             self.get_logger().info(
                 "safe_job: stations " + ", ".join(f"{s.name} at {math.degrees(s.offset):.1f} deg"

@@ -28,10 +28,10 @@ with ``safe_job`` executes them.
 """
 from __future__ import annotations
 
-from rclpy.node import Node
-from rclpy.qos import QoSProfile, ReliabilityPolicy
 import math
 
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rki_msgs.msg import SafetySensors, SafetyState
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Bool
@@ -40,9 +40,10 @@ from std_srvs.srv import Trigger
 from rki_manipulator.core.errors import RkiError
 from rki_manipulator.core.safety import (Reaction, SafetyConfig, SafetyMonitor, SensorKind, SensorReading,
                                           SensorSpec, Zone)
-from rki_manipulator.core.safety_zones import Sector, Station, ZoneLayout, supervise
+from rki_manipulator.core.safety_zones import ZoneLayout, supervise
 from rki_manipulator.ros_params import Param, declare_all
 from rki_manipulator.spin import run_node
+from rki_manipulator.zone_params import ZONE_PARAMS, zone_layout
 
 PARAMS = [
     Param("sensor_names", ["curtain_opening", "mat_outer", "mat_cell", "mat_work", "estop"],
@@ -71,22 +72,9 @@ PARAMS = [
     Param("distant_work", False, "Reaction (4) for the arm where it stands: at level 3 with the person located by "
           "sector mats far from the arm's station, publish WORK_DISTANT at reduced_override instead of the "
           "protective stop. Needs sector_sensors, stations and joint_states.", read_only=True),
-    Param("sector_sensors", [""], "Sensors (of sensor_names, zone working) that are sector mats; each is its own "
-          "sector. [''] for none.", read_only=True),
-    Param("sector_spans_deg", [0.0], "Azimuth span about the base of each sector sensor: lo, hi per sensor [deg], "
-          "0 < hi - lo <= 180.", read_only=True),
-    Param("station_names", ["A", "B"], "The job's stations; the first is the home station.", read_only=True),
-    Param("station_offsets_deg", [0.0, 150.0], "Joint-1 offset of the job at each station [deg].", read_only=True),
-    Param("offset_range_deg", [0.0, 171.5], "Joint-1 offsets of normal operation [lo, hi] (stations, transfers, "
-          "retreats) [deg].", read_only=True),
     Param("job_span_deg", [-13.47, 13.47], "Joint-1 range of the job at offset 0 [lo, hi] [deg] (default: the "
           "lecture test path of the KR 160).", read_only=True),
-    Param("arm_half_width_deg", 0.0, "Azimuth half-width of the arm about joint 1 [deg].", 0.0, 89.0,
-          read_only=True),
-    Param("sector_radius", 1.6, "Inner radius of the sector mats [m]; nearer the base a mat without a sector.",
-          0.1, 20.0, read_only=True),
-    Param("clearance", 1.193, "Floor distance the arm keeps from a located person's sectors [m]: protective "
-          "distance + link thickness + foot radius; < sector_radius.", 0.01, 20.0, read_only=True),
+    *ZONE_PARAMS,   # with distant_work (sector_sensors: of sensor_names, zone working); as in axis_control_node
     Param("joint_state_timeout", 0.1, "With distant_work: an arm pose older than this (sensor time) is unknown "
           "and keeps the protective stop [s].", 1e-3, 10.0, read_only=True),
 ]
@@ -113,35 +101,19 @@ def safety_config(names, kinds, zones, sectors=None, **kw) -> SafetyConfig:
     return SafetyConfig(tuple(specs), **kw)
 
 
-def zone_layout(names, specs, p) -> ZoneLayout:
-    """ZoneLayout from the parameters; ValueError naming the entry on a mistake."""
-    sensors = [n for n in p["sector_sensors"] if n]
-    spans = list(p["sector_spans_deg"])
-    if not sensors:
-        raise ValueError("distant_work needs sector_sensors (the sector mats of the working area)")
-    if len(spans) != 2 * len(sensors):
-        raise ValueError(f"sector_spans_deg needs lo, hi per sector sensor: {2 * len(sensors)} values for "
-                         f"{sensors}, got {len(spans)}")
+def sector_layout(names, specs, p) -> ZoneLayout:
+    """The zone layout of the parameters, its sector sensors checked against the cell's sensors."""
+    layout = zone_layout(p, "distant_work")
     by_name = {s.name: s for s in specs}
-    for n in sensors:
-        if n not in by_name:
-            raise ValueError(f"sector sensor '{n}' is not one of sensor_names {list(names)}")
-        if by_name[n].zone is not Zone.WORKING or by_name[n].kind is SensorKind.EMERGENCY_STOP:
-            raise ValueError(f"sector sensor '{n}' must be a mat or curtain of zone 'working'")
-    if len(p["station_names"]) != len(p["station_offsets_deg"]) or not p["station_names"]:
-        raise ValueError(f"station_names and station_offsets_deg need equal, non-zero lengths, got "
-                         f"{len(p['station_names'])}, {len(p['station_offsets_deg'])}")
-    for key in ("offset_range_deg", "job_span_deg"):
-        if len(p[key]) != 2 or not all(math.isfinite(v) for v in p[key]) or p[key][0] > p[key][1]:
-            raise ValueError(f"{key} needs [lo, hi] with finite lo <= hi [deg], got {list(p[key])}")
-    rad = math.radians
-    try:
-        sectors = tuple(Sector(n, rad(spans[2 * i]), rad(spans[2 * i + 1])) for i, n in enumerate(sensors))
-        stations = tuple(Station(n, rad(o)) for n, o in zip(p["station_names"], p["station_offsets_deg"]))
-        return ZoneLayout(sectors, stations, p["sector_radius"], p["clearance"],
-                          tuple(rad(v) for v in p["offset_range_deg"]), rad(p["arm_half_width_deg"]))
-    except RkiError as exc:
-        raise ValueError(str(exc)) from exc
+    for sec in layout.sectors:
+        if sec.name not in by_name:
+            raise ValueError(f"sector sensor '{sec.name}' is not one of sensor_names {list(names)}")
+        if by_name[sec.name].zone is not Zone.WORKING or by_name[sec.name].kind is SensorKind.EMERGENCY_STOP:
+            raise ValueError(f"sector sensor '{sec.name}' must be a mat or curtain of zone 'working'")
+    span = list(p["job_span_deg"])
+    if len(span) != 2 or not all(math.isfinite(v) for v in span) or span[0] > span[1]:
+        raise ValueError(f"job_span_deg needs [lo, hi] with finite lo <= hi [deg], got {span}")
+    return layout
 
 
 #: Core reactions -> rki_msgs/SafetyState constants.
@@ -176,7 +148,7 @@ class SafetyNode(Node):
             raise ValueError(str(exc)) from exc
         self.layout = None
         if p["distant_work"]:
-            self.layout = zone_layout(p["sensor_names"], config.sensors, p)
+            self.layout = sector_layout(p["sensor_names"], config.sensors, p)
             config = safety_config(p["sensor_names"], p["sensor_kinds"], p["sensor_zones"], timeout=p["timeout"],
                                    reduced_override=p["reduced_override"], resume_delay=p["resume_delay"],
                                    locate_grace=p["locate_grace"], entry_window=p["entry_window"],

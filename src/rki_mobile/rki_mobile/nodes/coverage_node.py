@@ -379,15 +379,9 @@ class CoverageNode(Node):
         if at is None:   # no pose near the scan's stamp: placing it would invent obstacles
             return
         x, y, yaw, _ = at
-        mx, my, myaw = self.params["laser_mount"]
-        c, s_ = math.cos(yaw), math.sin(yaw)
-        origin = (x + c * mx - s_ * my, y + s_ * mx + c * my)
-        ranges = np.asarray(msg.ranges, dtype=float)
-        angles = yaw + myaw + msg.angle_min + msg.angle_increment * np.arange(len(ranges))
-        with np.errstate(invalid="ignore"):
-            ranges = np.where((ranges >= msg.range_min) & (ranges <= msg.range_max), ranges, np.inf)
         try:
-            result = run.on_scan(origin, (x, y, yaw), angles, ranges)
+            result = run.on_laser((x, y, yaw), tuple(self.params["laser_mount"]), msg.ranges, msg.angle_min,
+                                  msg.angle_increment, msg.range_min, msg.range_max)
         except RkiError as exc:
             self.get_logger().warning(f"scan refused: {exc}", throttle_duration_sec=2.0)
             return

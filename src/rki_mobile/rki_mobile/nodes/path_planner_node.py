@@ -19,10 +19,10 @@ import numpy as np
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
-from rki_msgs.msg import LineMap, MapPolygon, PolygonMap as PolygonMapMsg
+from rki_msgs.msg import LineMap, PolygonMap as PolygonMapMsg
 from rki_msgs.srv import PlanPath
 
-from rki_mobile.conversions import polygon_segments, pose_xy_yaw
+from rki_mobile.conversions import floor_geometry, pose_xy_yaw
 from rki_mobile.core.errors import GoalBlocked, InvalidInput, LocalMinimum, NoPathFound, RkiError, StartBlocked
 from rki_mobile.core.planning import PLANNERS, PolygonMap
 from rki_mobile.nodes.topology_node import GRAPH_QOS
@@ -49,21 +49,18 @@ def maps_from_polygon_msg(msg: PolygonMapMsg) -> dict[int, PolygonMap]:
     Raises:
         InvalidInput: A degenerate or self-intersecting polygon (named).
     """
-    floors: dict[int, tuple[list, list]] = {}
-    for p in msg.polygons:
-        walls, obstacles = floors.setdefault(p.floor, ([], []))
-        if p.kind == MapPolygon.KIND_WALL:
-            walls.extend(polygon_segments(p))
-        elif p.kind == MapPolygon.KIND_OBSTACLE:
-            obstacles.append((p.name, [(v.x, v.y) for v in p.vertices]))
+    try:
+        floors = floor_geometry(msg)
+    except ValueError as exc:
+        raise InvalidInput(f"world_map: {exc}") from exc
     out = {}
     for floor, (walls, obstacles) in floors.items():
         if not walls and not obstacles:
             continue
-        pts = np.array([c for w in walls for c in (w[:2], w[2:])] + [c for _, o in obstacles for c in o])
+        pts = np.array([c for w in walls for c in (w[:2], w[2:])] + [c for o in obstacles for c in o])
         lo, hi = pts.min(axis=0), pts.max(axis=0)
         try:
-            out[floor] = PolygonMap.create((lo[0], lo[1], hi[0], hi[1]), [o for _, o in obstacles], walls)
+            out[floor] = PolygonMap.create((lo[0], lo[1], hi[0], hi[1]), obstacles, walls)
         except InvalidInput as exc:
             raise InvalidInput(f"world_map floor {floor}: {exc}") from exc
     return out

@@ -137,7 +137,7 @@ class MobileSimNode(Node):
         for q in params:
             self.params[q.name] = q.value
             if q.name == "speed_factor":
-                self._wall0, self._sim0 = time.monotonic(), self.sim.time
+                self._wall0, self._sim0 = max(time.monotonic(), self._wall0), self.sim.time   # start_delay still holds
                 self._arm_timer()
         return SetParametersResult(successful=True)
 

@@ -211,6 +211,27 @@ class CoverageRun:
                and self.n_blocked[q] >= 2 and self.n_blocked[q] > self.n_free[q]]
         return ScanResult(new, gap)
 
+    def on_laser(self, robot: tuple[float, float, float], laser_mount: tuple[float, float, float],
+                 ranges, angle_min: float, angle_increment: float, range_min: float,
+                 range_max: float) -> ScanResult:
+        """:meth:`on_scan` for a laser scan as it comes (sensor_msgs/LaserScan fields).
+
+        Args:
+            robot: Robot pose (x, y, yaw) at the scan's stamp [m, m, rad].
+            laser_mount: Laser position and yaw in the robot frame [m, m, rad].
+            ranges: Ranges [m]; values outside [range_min, range_max] (and NaN) are no return.
+            angle_min, angle_increment: Beam angles in the laser frame [rad].
+            range_min, range_max: Valid range interval [m].
+        """
+        x, y, yaw = robot
+        mx, my, myaw = laser_mount
+        c, s = math.cos(yaw), math.sin(yaw)
+        r = np.asarray(ranges, dtype=float)
+        angles = yaw + myaw + angle_min + angle_increment * np.arange(len(r))
+        with np.errstate(invalid="ignore"):
+            r = np.where((r >= range_min) & (r <= range_max), r, np.inf)
+        return self.on_scan((x + c * mx - s * my, y + s * mx + c * my), robot, angles, r)
+
     # ------------------------------------------------------------------ replanning
     def replan(self, cells: list, here: tuple[int, int]) -> bool:
         """Mark ``cells`` blocked and plan the rest from cell ``here``, the driven cells critical.
