@@ -20,12 +20,14 @@ import math
 import platform
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
 import pinocchio as pin
 
-from rki_manipulator.core.control import STRUCTURES, make_controller, small_time_constant, StateGains
+from rki_manipulator.core.control import (STRUCTURES, LinearStateController, StateGains, make_controller,
+                                          small_time_constant)
 from rki_manipulator.core.dynamics import PinocchioDynamics
 from rki_manipulator.core.kinematics import forward_kinematics_batch
 from rki_manipulator.core.model import load_robot
@@ -38,6 +40,7 @@ SPEED = 1.5            # [m/s]
 ACCELERATION = 8.0     # [m/s^2]
 SEED_Q_DEG = (0.0, 20.0, 10.0, 0.0, 60.0, 0.0)
 TIMING_REPEATS = 3
+SWEEP_SEEDS = (2, 3, 4, 5, 6)   # further mismatched plants for the robustness of the ordering
 RTF_RUNS = 5
 RTF_SECONDS = 2.0
 TARGETS = {
@@ -76,6 +79,34 @@ def measure_rtf(robot, q0: np.ndarray) -> list[float]:
     return out
 
 
+def ordering_of(s: dict) -> dict:
+    """The lecture's ordering on one set of results (keys of ``structures``)."""
+    out = {
+        'axis_feedforward_far_better_than_axis': s['axis_feedforward']['max_mm'] < 0.2 * s['axis']['max_mm'],
+        'decoupled_best': all(s['decoupled'][m] <= s[k][m] for k in STRUCTURES for m in ('max_mm', 'rms_mm')),
+        'linear_state_order_5mm': 1.0 <= s['linear_state']['max_mm'] <= 25.0,
+    }
+    out['all'] = all(out.values())
+    return out
+
+
+def deviation_figures(robot, traj, sim, ctrl) -> dict:
+    """max and rms tool deviation [mm] of one closed-loop run."""
+    dev = tool_deviation(robot, traj, run_tracking(sim, ctrl, traj))
+    return {'max_mm': float(dev.max() * 1e3), 'rms_mm': float(math.sqrt(np.mean(dev ** 2)) * 1e3)}
+
+
+def seed_sweep(robot, traj) -> dict:
+    """The five structures on further mismatched plants (other seeds of the same errors): figures and ordering."""
+    out = {}
+    for seed in SWEEP_SEEDS:
+        sim = ArmSim(robot, replace(SIM_CONFIG, seed=seed))
+        s = {name: deviation_figures(robot, traj, sim, make_controller(name, robot, design_q=traj.q[0]))
+             for name in STRUCTURES}
+        out[str(seed)] = {'structures': s, 'ordering_holds': ordering_of(s)}
+    return out
+
+
 def main() -> int:
     robot = load_robot('kr160')
     path = lecture_test_path(width=0.8, depth=0.6, corner_radius=0.25)
@@ -104,13 +135,10 @@ def main() -> int:
     sim_rtf = float(np.median(rtfs))
 
     s = structures
-    closed = [k for k in STRUCTURES]
-    ordering = {
-        'axis_feedforward_far_better_than_axis': s['axis_feedforward']['max_mm'] < 0.2 * s['axis']['max_mm'],
-        'decoupled_best': all(s['decoupled'][m] <= s[k][m] for k in closed for m in ('max_mm', 'rms_mm')),
-        'linear_state_order_5mm': 1.0 <= s['linear_state']['max_mm'] <= 25.0,
-    }
-    ordering['all'] = all(ordering.values())
+    ordering = ordering_of(s)
+    velocity_reference = deviation_figures(robot, traj, sim,
+                                           LinearStateController(robot, traj.q[0], velocity_reference=True))
+    sweep = seed_sweep(robot, traj)
 
     t_sigma = small_time_constant(make_controller('axis', robot).drives, 1e-3)
     gains = StateGains.cascade_equivalent(t_sigma)
@@ -119,6 +147,8 @@ def main() -> int:
         'loop_us_p99': loop,
         'sim_rtf': sim_rtf,
         'ordering_holds': ordering,
+        'linear_state_velocity_reference': velocity_reference,
+        'seed_sweep': sweep,
         'targets': TARGETS,
         'targets_met': {
             'loop_us_p99': loop['max'] <= TARGETS['loop_us_p99_max'],
@@ -140,9 +170,11 @@ def main() -> int:
                        'rule': 'symmetric optimum velocity PI, K_v = 1/(8 T_sigma); state controllers use the '
                                'cascade-equivalent gains; design/linearisation at the path start',
                        'linear_state': 'pole placement on the model linearised at rest at the path start '
-                                       '(tau = g_0 + G_0 dq + H_0 (K_P e + K_D e\' + K_I integral e)), the '
-                                       'decoupled controller\'s poles; no q\'\'_soll feedforward, no H(q), '
-                                       'no Coriolis terms'},
+                                       '(tau = g_0 + G_0 dq + H_0 (K_P e - K_D q\' + K_I integral e)), the '
+                                       'decoupled controller\'s poles; reference = set point q_soll through '
+                                       'the prefilter; no q\'_soll or q\'\'_soll feedforward, no H(q), no '
+                                       'Coriolis terms. linear_state_velocity_reference: the same with '
+                                       'K_D (q\'_soll - q\') (velocity_reference=True)'},
             'deviation': '|p_flange(q_true(t)) - p_soll(t)| over the trajectory (no settle time)',
             'loop_us_p99': f'p99 of the controller step wall time per run, median over {TIMING_REPEATS} runs',
             'sim_rtf': f'simulated s / wall s of read_sensors + step at 1 kHz, {RTF_SECONDS} s, median of '
@@ -166,8 +198,16 @@ def main() -> int:
         print(f'{k:18s} {s[k]["max_mm"]:10.3f} {s[k]["rms_mm"]:10.3f} {loop[k]:9.1f} {s[k]["saturated_steps"]:5d}')
     print(f'loop p99 max {loop["max"]:.1f} us (target <= {TARGETS["loop_us_p99_max"]:.0f})')
     print(f'sim rtf {sim_rtf:.2f} (target >= {TARGETS["sim_rtf_min"]:.0f}), runs {[round(x, 2) for x in rtfs]}')
+    v = velocity_reference
+    print(f'{"linear_state+qd_s":18s} {v["max_mm"]:10.3f} {v["rms_mm"]:10.3f}   (velocity_reference=True)')
     for k, v in ordering.items():
         print(f'ordering {k}: {v}')
+    held = [seed for seed, r in sweep.items() if r['ordering_holds']['all']]
+    print(f'ordering on further plants (seeds {", ".join(sweep)}): holds for {len(held)} of {len(sweep)}')
+    for seed, r in sweep.items():
+        failed = [k for k, ok in r['ordering_holds'].items() if not ok and k != 'all']
+        figures = ' '.join(f'{k}={r["structures"][k]["max_mm"]:.3f}' for k in STRUCTURES[1:])
+        print(f'  seed {seed}: max [mm] {figures}' + (f'  fails: {", ".join(failed)}' if failed else ''))
     print(f'wrote {RESULTS / "control.json"} and control.png')
     return 0
 

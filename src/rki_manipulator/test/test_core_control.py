@@ -61,9 +61,11 @@ def test_decoupled_is_h_u_plus_h(kr160) -> None:
 
 
 def test_linear_state_is_the_linearised_state_feedback(kr160) -> None:
-    """linear_state: tau = g_0 + G_0 (q - q_0) + H_0 (K_P e + K_D e'), no q''_soll feedforward, no H(q).
+    """linear_state: tau = g_0 + G_0 (q - q_0) + H_0 (K_P e - K_D q'), no q''_soll feedforward, no H(q).
 
-    On the model linearised at q_0 its closed loop has the decoupled controller's poles, 6 times.
+    The reference enters as the set point q_soll only (prefilter); with velocity_reference the
+    damping acts on e' = q'_soll - q'. On the model linearised at q_0 the closed loop has the
+    decoupled controller's poles, 6 times, either way.
     """
     ctrl = LinearStateController(kr160, design_q=Q0)
     dyn = PinocchioDynamics(kr160)
@@ -74,8 +76,11 @@ def test_linear_state_is_the_linearised_state_feedback(kr160) -> None:
     assert not out.saturated
     h0 = dyn.mass_matrix(Q0)
     g_lin = np.array([(dyn.gravity(Q0 + 1e-6 * d) - dyn.gravity(Q0 - 1e-6 * d)) / 2e-6 for d in np.eye(6)]).T
-    expected = dyn.gravity(Q0) + g_lin @ (q - Q0) + h0 @ (g.kp * (rq - q) + g.kd * (rqd - qd))
+    expected = dyn.gravity(Q0) + g_lin @ (q - Q0) + h0 @ (g.kp * (rq - q) - g.kd * qd)
     np.testing.assert_allclose(out.command, expected, rtol=1e-6, atol=1e-6)
+    with_velocity = LinearStateController(kr160, design_q=Q0, velocity_reference=True)
+    np.testing.assert_allclose(with_velocity.step(0.0, q, qd, _ref(rq, rqd, np.full(6, 5.0))).command,
+                               expected + h0 @ (g.kd * rqd), rtol=1e-6, atol=1e-6)
     ctrl.reset()                                    # the reference acceleration does not enter
     np.testing.assert_allclose(ctrl.step(0.0, q, qd, _ref(rq, rqd, np.full(6, -5.0))).command, out.command,
                                rtol=1e-12, atol=1e-9)

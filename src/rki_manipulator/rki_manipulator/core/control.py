@@ -10,7 +10,7 @@ called at a fixed rate (1 kHz):
 ``axis_feedforward``  Achsregelung mit Vorsteuerung ueber das inverse Modell
 ``decoupled``       Entkopplung und Linearisierung: tau = H^(q) u + h^(q, q'),
                     u = q''_s + state controller on the double integrators
-``linear_state``    linear state controller tau = g_0 + G_0 dq + K_x (x_soll - x)
+``linear_state``    linear state controller tau = g_0 + G_0 dq + V q_soll - K_x x
                     + K_I,x integral e, designed by pole placement on the model
                     linearised at one configuration (no decoupling, no
                     inverse-model feedforward), the lecture's baseline
@@ -542,28 +542,39 @@ class LinearStateController(Controller):
         H_0 dq'' + G_0 dq = dtau,   H_0 = H^(q_0), g_0 = g^(q_0), G_0 = dg^/dq (q_0), dq = q - q_0
 
     (the Coriolis and centrifugal forces are quadratic in q' and vanish in the
-    linearisation at rest). State ``x = (q, q')``, reference state
-    ``x_soll = (q_soll, q'_soll)``, integral state ``integral (q_soll - q) dt``.
+    linearisation at rest). State ``x = (q, q')``, integral state
+    ``integral (q_soll - q) dt``.
 
     Design rule (pole placement on this linear plant): the closed linearised
     loop shall consist of n identical, mutually decoupled third-order loops with the
     characteristic polynomial ``s^3 + K_D s^2 + K_P s + K_I``, the same poles
     as the decoupled controller (gains :meth:`StateGains.cascade_equivalent`,
     i.e. the bandwidths of the axis cascade). The unique state feedback that
-    achieves this on the linearised plant is::
+    achieves this on the linearised plant is ``K_x = [H_0 K_P, H_0 K_D]``
+    (n x 2n) with ``K_I,x = H_0 K_I`` (n x n) on the integral state.
 
-        tau = g_0 + G_0 (q - q_0) + K_x (x_soll - x) + K_I,x integral (q_soll - q) dt
-        K_x = [H_0 K_P, H_0 K_D]   (n x 2n),   K_I,x = H_0 K_I   (n x n)
+    The reference enters as in the textbook state controller with a constant
+    prefilter, ``u = -K x + V w``: the reference is the controlled variable's
+    set point ``w = q_soll`` (the prefilter ``V = H_0 K_P`` makes the static
+    gain one), the same signal the axis controllers without feedforward get::
 
-    All matrices are constant; the controller is affine in x, x_soll and the
-    integral state. Anti-windup: the integral stops while the torque limit is hit.
+        tau = g_0 + G_0 (q - q_0) + H_0 (K_P (q_soll - q) - K_D q' + K_I integral (q_soll - q) dt)
+
+    With ``velocity_reference=True`` the reference velocity is fed as well,
+    ``K_D (q'_soll - q')`` in place of ``- K_D q'``, i.e. a state controller on
+    the reference state ``x_soll = (q_soll, q'_soll)``. That is a trajectory
+    feedforward of the first derivative (the poles are the same); it removes
+    most of the error during acceleration and is offered for comparison.
+
+    All matrices are constant; the controller is affine in x, the reference
+    and the integral state. Anti-windup: the integral stops while the torque
+    limit is hit.
 
     Omitted, because they are what the decoupling of the lecture's Gl. (1)
     supplies and a linear state controller does not have:
 
     * the reference acceleration ``q''_soll`` fed through the inertia
-      (``H^ q''_soll``, the inverse-model feedforward: the reference enters
-      only as the reference state x_soll),
+      (``H^ q''_soll``, the inverse-model feedforward),
     * the variation of H^(q) along the path (``(H(q) - H_0) q''``),
     * the Coriolis and centrifugal forces ``C(q, q') q'``,
     * the gravity beyond its linearisation (``g(q) - g_0 - G_0 (q - q_0)``).
@@ -574,7 +585,11 @@ class LinearStateController(Controller):
     start, the eigenvalues of ``H_0^-1 H(q)`` lie between about 0.75 and 1.9
     along the path and between about 0.3 and 3.3 in random configurations
     within the joint limits), which changes the loop gain by the inverse
-    factor; linearise near the working region.
+    factor; linearise near the working region. The lecture's 5 mm come from a
+    direct-drive arm (no gear, so no reflected rotor inertia I_stell in H and
+    the full coupling on the motors) with its own gains; on the geared KR 160
+    I_stell is 12 to 20 % of H's diagonal for axes 1 to 3 and most of it for
+    the wrist.
 
     Args:
         robot: Nominal robot table.
@@ -582,13 +597,15 @@ class LinearStateController(Controller):
         gains: Closed-loop polynomial coefficients K_D, K_P, K_I; default cascade-equivalent.
         drives: Nominal drive data.
         dt: Controller period [s].
+        velocity_reference: Feed the reference velocity q'_soll too (see above); default False.
     """
 
     name = 'linear_state'
     mode = CommandMode.EFFORT
 
     def __init__(self, robot: RobotModel, design_q: Optional[Sequence[float]] = None,
-                 gains: Optional[StateGains] = None, drives: Optional[DriveData] = None, dt: float = 1e-3) -> None:
+                 gains: Optional[StateGains] = None, drives: Optional[DriveData] = None, dt: float = 1e-3,
+                 velocity_reference: bool = False) -> None:
         super().__init__(robot, drives, dt)
         q0 = (robot.home if design_q is None else np.asarray(design_q, dtype=float)).copy()
         self.q0 = q0
@@ -606,6 +623,7 @@ class LinearStateController(Controller):
         g = self.gains
         self.k_x = np.hstack([g.kp * self.h0, g.kd * self.h0])     # [N m/rad, N m s/rad]
         self.k_i = g.ki * self.h0                                   # [N m/(rad s)]
+        self.velocity_reference = bool(velocity_reference)
 
     def _reset_state(self) -> None:
         self.integral = np.zeros(self.n)                            # [rad s]
@@ -613,7 +631,7 @@ class LinearStateController(Controller):
     def _control(self, t: float, q: np.ndarray, qd: np.ndarray, ref: 'object') -> ControlOutput:
         rq, rqd, _ = ref  # type: ignore[misc]   # q''_soll is not used: no inverse-model feedforward
         e = rq - q
-        x_err = np.concatenate([e, rqd - qd])
+        x_err = np.concatenate([e, (rqd - qd) if self.velocity_reference else -qd])
         tau = self.g0 + self.gq0 @ (q - self.q0) + self.k_x @ x_err + self.k_i @ self.integral
         out, sat = self._output_torque(tau, e)
         self.integral = np.where(sat, self.integral, self.integral + e * self.dt)
