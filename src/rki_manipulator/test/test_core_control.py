@@ -78,7 +78,7 @@ def test_linear_state_is_the_linearised_state_feedback(kr160) -> None:
     g_lin = np.array([(dyn.gravity(Q0 + 1e-6 * d) - dyn.gravity(Q0 - 1e-6 * d)) / 2e-6 for d in np.eye(6)]).T
     expected = dyn.gravity(Q0) + g_lin @ (q - Q0) + h0 @ (g.kp * (rq - q) - g.kd * qd)
     np.testing.assert_allclose(out.command, expected, rtol=1e-6, atol=1e-6)
-    with_velocity = LinearStateController(kr160, design_q=Q0, velocity_reference=True)
+    with_velocity = make_controller('linear_state', kr160, design_q=Q0, velocity_reference=True)
     np.testing.assert_allclose(with_velocity.step(0.0, q, qd, _ref(rq, rqd, np.full(6, 5.0))).command,
                                expected + h0 @ (g.kd * rqd), rtol=1e-6, atol=1e-6)
     ctrl.reset()                                    # the reference acceleration does not enter
@@ -223,3 +223,8 @@ def test_unknown_structure_is_rejected(kr160) -> None:
     """make_controller names the valid structures for an unknown name."""
     with pytest.raises(InvalidInput, match='decoupled'):
         make_controller('pid', kr160)
+
+
+def test_velocity_reference_is_refused_for_other_structures(kr160) -> None:
+    with pytest.raises(InvalidInput, match='linear_state only'):
+        make_controller('decoupled', kr160, velocity_reference=True)

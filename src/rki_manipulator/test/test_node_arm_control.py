@@ -110,3 +110,14 @@ def test_far_trajectory_is_refused_and_nan_state_holds(rclpy_context, spin_until
     assert spin_until([node, probe], lambda: len(cmds) == 2, 5.0)
     assert "joint position or velocity is not finite" in node.controller.fault
     assert all(math.isfinite(v) for v in cmds[-1].data)
+
+
+def test_velocity_reference_is_for_linear_state_only(rclpy_context):
+    """velocity_reference switches linear_state's reference; for another structure it is refused with a reason."""
+    node = AxisControlNode(context=rclpy_context, parameter_overrides=[
+        Parameter("structure", value="linear_state"), Parameter("velocity_reference", value=True)])
+    assert node.controller.velocity_reference
+    node.destroy_node()
+    with pytest.raises(ValueError, match="velocity_reference applies to linear_state only"):
+        AxisControlNode(context=rclpy_context, parameter_overrides=[
+            Parameter("structure", value="axis"), Parameter("velocity_reference", value=True)])

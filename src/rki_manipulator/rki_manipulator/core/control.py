@@ -643,7 +643,8 @@ STRUCTURES = ('feedforward', 'axis', 'axis_feedforward', 'decoupled', 'linear_st
 
 
 def make_controller(structure: str, robot: RobotModel, design_q: Optional[Sequence[float]] = None,
-                    drives: Optional[DriveData] = None, dt: float = 1e-3) -> Controller:
+                    drives: Optional[DriveData] = None, dt: float = 1e-3,
+                    velocity_reference: bool = False) -> Controller:
     """Build one of the five structures by name.
 
     Args:
@@ -652,13 +653,17 @@ def make_controller(structure: str, robot: RobotModel, design_q: Optional[Sequen
         design_q: Design / linearisation configuration [rad] (axis and linear_state).
         drives: Nominal drive data.
         dt: Controller period [s].
+        velocity_reference: linear_state only: feed q'_soll as well (:class:`LinearStateController`).
 
     Returns:
         The controller.
 
     Raises:
-        InvalidInput: Unknown structure name.
+        InvalidInput: Unknown structure name, or velocity_reference for another structure.
     """
+    if velocity_reference and structure != 'linear_state':
+        raise InvalidInput(f'velocity_reference applies to linear_state only, not to {structure!r} '
+                           '(the other structures have their reference fixed by the lecture)')
     if structure == 'feedforward':
         return FeedforwardController(robot, drives, dt)
     if structure == 'axis':
@@ -668,5 +673,5 @@ def make_controller(structure: str, robot: RobotModel, design_q: Optional[Sequen
     if structure == 'decoupled':
         return DecoupledController(robot, None, drives, dt)
     if structure == 'linear_state':
-        return LinearStateController(robot, design_q, None, drives, dt)
+        return LinearStateController(robot, design_q, None, drives, dt, velocity_reference)
     raise InvalidInput(f'unknown control structure {structure!r}; valid: {", ".join(STRUCTURES)}')

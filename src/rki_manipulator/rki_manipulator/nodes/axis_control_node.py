@@ -68,6 +68,9 @@ PARAMS = [
           read_only=True),
     Param("design_q", [0.0, 20.0, 10.0, 0.0, 60.0, 0.0],
           "Configuration the axis and linear state controllers are designed (linearised) at [deg].", read_only=True),
+    Param("velocity_reference", False, "linear_state only: feed the reference velocity q'_soll as well "
+          "(K_D (q'_soll - q') instead of -K_D q'); the default is the set point through the prefilter.",
+          read_only=True),
     Param("start_tolerance", 0.01, "Largest distance between the arm and a new trajectory's first point [rad].",
           1e-6, 1.0),
     Param("state_every", 10, "Publish the axis-control state every this many steps [1].", 1, 10000),
@@ -139,7 +142,8 @@ class AxisControlNode(Node):
         self.robot = load_robot(p["robot"])
         if len(p["design_q"]) != self.robot.dof:
             raise ValueError(f"design_q needs {self.robot.dof} values [deg]")
-        self.controller = make_controller(p["structure"], self.robot, np.radians(p["design_q"]), dt=p["dt"])
+        self.controller = make_controller(p["structure"], self.robot, np.radians(p["design_q"]), dt=p["dt"],
+                                          velocity_reference=p["velocity_reference"])
         self.names = [j.name for j in self.robot.joints]
         self.trajectory = None
         self.t_start: float | None = None
