@@ -1,21 +1,33 @@
 """Benchmark of the bag tools: recording throughput without drops, and reading throughput.
 
-Record: bag_recorder_node runs in its own process (pinned to core 0 with
-taskset), recording one topic of std_msgs/Int64 (subscription history ``queue_depth``
-10000, env RKI_BENCH_QUEUE_DEPTH; 0 = keep all); a publisher process (core 1)
-waits until the recorder has subscribed, then publishes ``--messages``
-messages as fast as it can: raw CDR bytes, reliable, history deep enough
-for the whole run, so a slow recorder shows as drops, not as a blocked
-publisher. The publisher alone reaches about 20k msg/s, so it can bound the
-figure; its own rate is stored in meta.publisher. The recorder is stopped
-with SIGINT afterwards; its bag is read back. record_msgs_per_s is the number
-recorded divided by the receive-time span of the bag; record_drops is
-published minus recorded. Read: the bag is read back and every message
-deserialised with rosbags (Bag.messages + Bag.decode). Reference in the same
-run: the raw write rate of BagWriter alone (no ROS), which bounds what the
-recorder can reach.
+Record: bag_recorder_node runs in its own process, recording one topic of
+std_msgs/Int64 (subscription history ``queue_depth`` 10000, env
+RKI_BENCH_QUEUE_DEPTH; 0 = keep all). ``--publishers`` processes (default 2)
+wait until the recorder has subscribed, then each publishes ``--messages``
+messages as fast as it can: raw CDR bytes carrying the publisher's number and
+a sequence number, reliable, history deep enough for the whole run, so a slow
+recorder shows as drops, not as a blocked publisher. Each publisher waits until
+the recorder has acknowledged everything (``wait_for_all_acked``) before it
+exits, so that no sample still in its history is lost with it. No process is
+pinned: the recorder shares the two cores with its load.
 
-Run from the repository root: ``python bench/bags.py [--messages 100000] [--runs 3]``.
+Why several publishers: one Python publisher costs about 45 us per message
+(the Fast DDS send path; it publishes 700k msg/s with no reader), so it
+offers only about 20k msg/s and bounds what a recorder can show. The same run
+with a single publisher (``--single-runs``, recorder and publisher pinned to
+one core each) is stored as ``record_single_publisher_msgs_per_s`` for
+comparison.
+
+The recorder is stopped with SIGINT afterwards; its bag is read back.
+record_msgs_per_s is the number recorded divided by the receive-time span of
+the bag (median over ``--runs``); record_drops is published minus distinct
+recorded (max over runs); the recorder's CPU share over the recording span is
+read from /proc. Read: the bag is read back and every message deserialised
+with rosbags (Bag.messages + Bag.decode). Reference in the same run: the raw
+write rate of BagWriter alone (no ROS), which bounds what the recorder can
+reach.
+
+Run from the repository root: ``python bench/bags.py [--messages 60000] [--publishers 2] [--runs 5]``.
 Writes bench/results/bags.json.
 """
 from __future__ import annotations
@@ -40,13 +52,14 @@ TARGETS = {"record_msgs_per_s": 20000.0, "record_drops": 0, "read_msgs_per_s": 5
 
 PUBLISHER = r"""
 import sys, time, rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, HistoryPolicy, ReliabilityPolicy
 from rclpy.experimental import EventsExecutor
 from std_msgs.msg import Int64
-n = int(sys.argv[1])
+n, k = int(sys.argv[1]), int(sys.argv[2])
 rclpy.init()
-node = Node("bench_publisher")
+node = Node(f"bench_publisher_{k}")
 # reliable, history deep enough for the whole run: publish never blocks and never overwrites an unacked sample
 pub = node.create_publisher(Int64, "bench", QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=n,
                                                       reliability=ReliabilityPolicy.RELIABLE))
@@ -55,10 +68,10 @@ t_end = time.monotonic() + 30
 while pub.get_subscription_count() == 0 and time.monotonic() < t_end:
     ex.spin_once(timeout_sec=0.05)
 time.sleep(1.0)  # the recorder finishes subscribing
-data = [bytes([0, 1, 0, 0]) + i.to_bytes(8, "little") for i in range(n)]
-t0 = time.perf_counter()
+data = [bytes([0, 1, 0, 0]) + (k * 10**9 + i).to_bytes(8, "little") for i in range(n)]
 from rclpy._rclpy_pybind11 import RCLError
 retries = 0
+t0 = time.perf_counter()
 for d in data:
     while True:
         try:
@@ -67,8 +80,9 @@ for d in data:
         except RCLError:  # a send failed (resources): retry
             retries += 1
 dt = time.perf_counter() - t0
-print(f"published {n} in {dt:.3f} s ({retries} blocked publish calls retried)", flush=True)
-time.sleep(2.0)
+acked = pub.wait_for_all_acked(Duration(seconds=60))
+print(f"{n / dt:.1f} published {n} in {dt:.3f} s ({retries} blocked publish calls retried; "
+      f"all acknowledged: {acked})", flush=True)
 node.destroy_node(); rclpy.try_shutdown()
 """
 
@@ -87,25 +101,48 @@ def writer_reference(n: int) -> float:
         return n / (time.perf_counter() - t0)
 
 
-def record_run(n: int, domain: int, out: Path) -> dict:
-    """One recording run: recorder and publisher processes, return counts and rate."""
+def cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a process so far [s] (/proc/PID/stat)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
+def record_run(n: int, publishers: int, domain: int, out: Path, pinned: bool = False) -> dict:
+    """One recording run: a recorder and ``publishers`` publisher processes; counts, rate and CPU share.
+
+    ``pinned`` (single publisher only): recorder on core 0, publisher on core 1.
+    """
     from rki_sim_bridge.bags import Bag
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    rec = subprocess.Popen(["taskset", "-c", "0", sys.executable, "-m", "rki_sim_bridge.nodes.bag_recorder_node",
-                            "--ros-args", "-p", f"output:={out}", "-p", "topics:=[/bench]", "-p", f"queue_depth:={QUEUE_DEPTH}", "--log-level", "warn"],
-                           env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
-    pub = subprocess.run(["taskset", "-c", "1", sys.executable, "-c", PUBLISHER, str(n)], env=env,
-                         capture_output=True, text=True, timeout=300)
+    rec = subprocess.Popen((["taskset", "-c", "0"] if pinned else []) + [
+        sys.executable, "-m", "rki_sim_bridge.nodes.bag_recorder_node", "--ros-args", "-p", f"output:={out}",
+        "-p", "topics:=[/bench]", "-p", f"queue_depth:={QUEUE_DEPTH}", "--log-level", "warn"],
+        env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    time.sleep(1.0)  # let the recorder start before the load
+    cpu0, wall0 = cpu_seconds(rec.pid), time.monotonic()
+    pubs = [subprocess.Popen((["taskset", "-c", "1"] if pinned else []) + [sys.executable, "-c", PUBLISHER, str(n), str(k)],
+                             env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+            for k in range(publishers)]
+    outs = [p.communicate(timeout=300) for p in pubs]
+    cpu1 = cpu_seconds(rec.pid)
     rec.send_signal(signal.SIGINT)
     log, _ = rec.communicate(timeout=60)
-    if rec.returncode != 0 or pub.returncode != 0:
-        raise RuntimeError(f"recorder exit {rec.returncode}: {log}\npublisher exit {pub.returncode}: {pub.stderr}")
+    bad = [f"publisher {k} exit {p.returncode}: {o[1]}" for k, (p, o) in enumerate(zip(pubs, outs)) if p.returncode]
+    if rec.returncode != 0 or bad:
+        raise RuntimeError(f"recorder exit {rec.returncode}: {log}\n" + "\n".join(bad))
     bag = Bag(out)
     times = [m.t_ns for m in bag.messages(["/bench"])]
     values = [int.from_bytes(m.data[4:12], "little") for m in bag.messages(["/bench"])]
     span = (times[-1] - times[0]) * 1e-9 if len(times) > 1 else float("nan")
-    return {"published": n, "recorded": len(times), "drops": n - len(set(values)),
-            "in_order": values == sorted(values), "msgs_per_s": (len(times) - 1) / span, "publisher": pub.stdout.strip()}
+    in_order = all(sorted(v for v in values if v // 10**9 == k) == [v for v in values if v // 10**9 == k]
+                   for k in range(publishers))
+    # the recorder's CPU from its start-up to the last publisher's exit, over the receive span only
+    busy = (cpu1 - cpu0) / max(span, 1e-9)
+    return {"published": n * publishers, "recorded": len(times), "drops": n * publishers - len(set(values)),
+            "in_order": in_order, "msgs_per_s": (len(times) - 1) / span,
+            "offered_msgs_per_s": sum(float(o[0].split()[0]) for o in outs),
+            "recorder_cpu_share": busy, "wall_s": time.monotonic() - wall0,
+            "publisher": [o[0].strip().split(" ", 1)[1] for o in outs]}
 
 
 def read_rate(bag_dir: Path) -> tuple[float, float]:
@@ -135,14 +172,19 @@ def count_replay_tests() -> int:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--messages", type=int, default=100000)
-    parser.add_argument("--runs", type=int, default=3)
+    parser.add_argument("--messages", type=int, default=60000, help="messages per publisher and run")
+    parser.add_argument("--publishers", type=int, default=2, help="publisher processes per run")
+    parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--single-runs", type=int, default=3, help="runs with one pinned publisher (comparison)")
     args = parser.parse_args()
-    ref = writer_reference(args.messages)
-    runs = []
+    ref = writer_reference(args.messages * args.publishers)
+    runs, single = [], []
     with tempfile.TemporaryDirectory() as tmp:
         for i in range(args.runs):
-            runs.append(record_run(args.messages, 60 + (os.getpid() + i) % 40, Path(tmp) / f"run{i}"))
+            runs.append(record_run(args.messages, args.publishers, 60 + (os.getpid() + i) % 40, Path(tmp) / f"run{i}"))
+        for i in range(args.single_runs):
+            single.append(record_run(args.messages * args.publishers, 1, 60 + (os.getpid() + args.runs + i) % 40,
+                                     Path(tmp) / f"single{i}", pinned=True))
         raw, decoded = read_rate(Path(tmp) / "run0")
     best = statistics.median(r["msgs_per_s"] for r in runs)
     result = {
@@ -150,23 +192,39 @@ def main() -> int:
         "record_msgs_per_s_runs": [r["msgs_per_s"] for r in runs],
         "record_drops": max(r["drops"] for r in runs),
         "record_in_order": all(r["in_order"] for r in runs),
+        "record_offered_msgs_per_s_runs": [r["offered_msgs_per_s"] for r in runs],
+        "recorder_cpu_share_runs": [r["recorder_cpu_share"] for r in runs],
+        "record_single_publisher_msgs_per_s": statistics.median(r["msgs_per_s"] for r in single) if single else None,
+        "record_single_publisher_drops": max((r["drops"] for r in single), default=None),
         "read_msgs_per_s": decoded,
         "read_raw_msgs_per_s": raw,
         "writer_reference_msgs_per_s": ref,
         "replay_tests": count_replay_tests(),
         "targets": TARGETS,
         "meta": {"date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "python": platform.python_version(),
-                 "messages_per_run": args.messages, "runs": args.runs, "message": "std_msgs/msg/Int64 (12 B CDR)",
-                 "queue_depth": QUEUE_DEPTH,
-                 "compared": "bag_recorder_node (own process, core 0, EventsExecutor, raw subscription) recording a "
-                             "reliable publisher (history = whole run) (core 1) publishing raw bytes as fast as possible; "
-                             "reference: BagWriter.write alone", "publisher": [r["publisher"] for r in runs]},
+                 "messages_per_publisher": args.messages, "publishers": args.publishers, "runs": args.runs,
+                 "single_runs": args.single_runs, "message": "std_msgs/msg/Int64 (12 B CDR)",
+                 "queue_depth": QUEUE_DEPTH, "cpus": os.cpu_count(),
+                 "compared": f"bag_recorder_node (own process, EventsExecutor, raw subscription) recording "
+                             f"{args.publishers} reliable publishers (history = whole run, wait_for_all_acked) "
+                             "publishing raw bytes as fast as they can, no process pinned; "
+                             "record_single_publisher: one publisher on core 1, the recorder on core 0; "
+                             "reference: BagWriter.write alone",
+                 "offered": "sum of the publishers' own publish rates (each over its publish loop)",
+                 "recorder_cpu_share": "recorder CPU seconds from before the load to the last publisher's exit, "
+                                       "divided by the bag's receive span (1.0 = one core busy)",
+                 "publisher": [r["publisher"] for r in runs], "single_publisher": [r["publisher"] for r in single]},
     }
     out = ROOT / "bench" / "results" / "bags.json"
     out.parent.mkdir(parents=True, exist_ok=True)
     out.write_text(json.dumps(result, indent=2) + "\n")
     rows = [("record_msgs_per_s", f"{best:,.0f}", f">= {TARGETS['record_msgs_per_s']:,.0f}"),
             ("record_drops", str(result["record_drops"]), "0"),
+            ("  runs [msg/s]", " ".join(f"{r['msgs_per_s']:,.0f}" for r in runs), "-"),
+            ("  offered by the publishers [msg/s]", " ".join(f"{r['offered_msgs_per_s']:,.0f}" for r in runs), "-"),
+            ("  recorder CPU share", " ".join(f"{r['recorder_cpu_share']:.2f}" for r in runs), "-"),
+            ("record_single_publisher_msgs_per_s",
+             f"{result['record_single_publisher_msgs_per_s']:,.0f}" if single else "-", "-"),
             ("read_msgs_per_s (deserialize)", f"{decoded:,.0f}", f">= {TARGETS['read_msgs_per_s']:,.0f}"),
             ("read_raw_msgs_per_s", f"{raw:,.0f}", "-"),
             ("writer_reference_msgs_per_s", f"{ref:,.0f}", "-"),

@@ -16,6 +16,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.experimental import EventsExecutor
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
+from rclpy.task import Future
 
 #: Longest time [s] one step of the stop (leaving the spin loop, destroying the node, shutting
 #: down the executor, shutting down rclpy) may take before the watchdog ends the process.
@@ -32,7 +33,12 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     one-shot client, for example). A configuration error raised by the node's
     constructor is logged and returns 2. A stop that hangs is ended by a
     watchdog (see ``_watchdog``; a node attribute ``stop_grace_s`` replaces
-    ``STOP_GRACE_S``); SIGUSR1 prints the stacks of every thread.
+    ``STOP_GRACE_S``); SIGUSR1 prints the stacks of every thread. A node with
+    a true attribute ``spin_in_batches`` (the bag recorder) is spun with
+    ``spin_until_future_complete`` on a future that never completes, 0.1 s per
+    call: the executor then runs the callbacks of a burst in C++ without a
+    Python loop iteration per event; a stop request or ``exit_code`` is seen
+    within 0.1 s either way.
 
     Returns:
         The process exit code.
@@ -57,8 +63,13 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     try:
         node = factory()
         executor.add_node(node)
-        while rclpy.ok() and not stop and getattr(node, "exit_code", None) is None:
-            executor.spin_once(timeout_sec=0.1)
+        if getattr(node, "spin_in_batches", False):
+            never = Future()
+            while rclpy.ok() and not stop and getattr(node, "exit_code", None) is None:
+                executor.spin_until_future_complete(never, timeout_sec=0.1)
+        else:
+            while rclpy.ok() and not stop and getattr(node, "exit_code", None) is None:
+                executor.spin_once(timeout_sec=0.1)
         code = int(getattr(node, "exit_code", None) or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -101,6 +101,9 @@ class BagRecorderNode(Node):
 
     #: Closing a large bag (last chunk, summary, metadata.yaml) may take longer than a plain node's stop.
     stop_grace_s = 30.0
+    #: Take events in C++ for up to 0.1 s per executor call (run_node): about 20 % less CPU per message
+    #: than one spin_once per message (bench bags: 19-20 us against 24-29 us).
+    spin_in_batches = True
 
     def __init__(self, **kwargs) -> None:
         super().__init__("bag_recorder", **kwargs)
