@@ -8,7 +8,9 @@ orange, fused pose blue; the odometry starts at the odom frame's origin and is
 drawn from the ground truth's first pose), for a mobile run with ``/world_map``
 the summary per floor (``mobile_summary.png``: map, unmapped obstacles, line
 map, planned paths, trajectories, where the navigator avoided; colours in
-:mod:`rki_sim_bridge.mobile_plot`), and the tool deviation of
+:mod:`rki_sim_bridge.mobile_plot`), the covered share of the reachable cells
+of ``/coverage_progress`` over time (``coverage.png``, 0 to 1, grid lines at
+0.25 steps; one curve per region, colours in turn), and the tool deviation of
 ``/axis_control_state`` over time (``tool_deviation.png``, in mm). A progress
 line is printed while reading long bags. The figures have no text: the colour
 key is this docstring and the printed summary.
@@ -35,7 +37,7 @@ def _yaw(q) -> float:
 
 def read_series(bag: Bag, progress=None) -> dict[str, list[tuple[float, ...]]]:
     """(t [s], x, y, yaw) per pose topic and (t, deviation [m]) for the arm, from the bag."""
-    wanted = [t for t in (*COLORS, "/axis_control_state") if t in bag.topics]
+    wanted = [t for t in (*COLORS, "/axis_control_state", "/coverage_progress") if t in bag.topics]
     total = sum(bag.topics[t].message_count for t in wanted) or 1
     out: dict[str, list[tuple[float, ...]]] = {t: [] for t in wanted}
     for k, raw in enumerate(bag.messages(wanted)):
@@ -43,6 +45,8 @@ def read_series(bag: Bag, progress=None) -> dict[str, list[tuple[float, ...]]]:
         t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
         if raw.topic == "/axis_control_state":
             out[raw.topic].append((t, float(m.tool_deviation)))
+        elif raw.topic == "/coverage_progress":
+            out[raw.topic].append((t, m.region, int(m.cells_covered), int(m.cells_reachable), int(m.state)))
         else:
             p = m.pose.pose
             out[raw.topic].append((t, p.position.x, p.position.y, _yaw(p.orientation)))
@@ -85,6 +89,29 @@ def deviation_png(series: dict, path: Path) -> bool:
     return True
 
 
+REGION_COLORS = [(0, 150, 60), (200, 0, 120), (0, 110, 220), (230, 140, 0)]
+
+
+def coverage_png(series: dict, path: Path) -> dict | None:
+    """Plot the covered share of the reachable cells over time per region; None if the bag has none.
+
+    Returns the last (covered, reachable) per region.
+    """
+    by_region: dict[str, list[tuple[float, float]]] = {}
+    last: dict[str, tuple[int, int]] = {}
+    for t, region, covered, reachable, _state in series.get("/coverage_progress", []):
+        if reachable > 0:
+            by_region.setdefault(region, []).append((t, covered / reachable))
+            last[region] = (covered, reachable)
+    curves = {r: np.array(v) for r, v in by_region.items() if len(v) >= 2}
+    if not curves:
+        return None
+    write_png(path, line_plot([c[:, 0] for c in curves.values()], [c[:, 1] for c in curves.values()],
+                              [REGION_COLORS[k % len(REGION_COLORS)] for k in range(len(curves))], (0.0, 1.05),
+                              (0.25, 0.5, 0.75, 1.0)))
+    return {r: last[r] for r in curves}
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``rki_bag_plot``."""
     parser = argparse.ArgumentParser(prog="rki_bag_plot", description=__doc__.split("\n\n")[0])
@@ -110,11 +137,16 @@ def main(argv: list[str] | None = None) -> int:
         written.append(f"mobile_summary.png (floors {info['floors']}, lines per floor {info['lines']}; walls grey, "
                        "unmapped obstacles red, line map blue, plans green, ground truth black, pose light blue, "
                        "avoidance orange)")
+    covered = coverage_png(series, out / "coverage.png")
+    if covered:
+        written.append("coverage.png (covered share over time; " + ", ".join(
+            f"{r or 'region'}: {c} of {n} cells" for r, (c, n) in covered.items()) + ")")
     if deviation_png(series, out / "tool_deviation.png"):
         dev = np.array(series["/axis_control_state"])[:, 1]
         written.append(f"tool_deviation.png (max {np.nanmax(dev) * 1e3:.3f} mm)")
     if not written:
-        print(f"rki_bag_plot: {args.bag} has none of {list(COLORS) + ['/axis_control_state']}", file=sys.stderr)
+        print(f"rki_bag_plot: {args.bag} has none of "
+              f"{list(COLORS) + ['/world_map', '/axis_control_state', '/coverage_progress']}", file=sys.stderr)
         return 1
     for w in written:
         print(f"wrote {out / w}")
