@@ -59,4 +59,8 @@ nodes:
     assert spin_until([probe], arrived, 90.0), \
         f"not at the goal: {truth[-1].pose.pose.position if truth else None}, last state {states[-1] if states else None}"
     assert not any(contacts), "bumper contact on the way"
+    wrong = [(s.distance, s.source) for s in states
+             if s.source != "" and not math.isfinite(s.distance)
+             or s.source not in ("laser", "sonar") and math.isfinite(s.distance)]
+    assert not wrong, f"avoidance states whose source does not fit their distance: {wrong[:5]}"
     probe.destroy_node()

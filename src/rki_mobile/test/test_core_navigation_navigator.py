@@ -111,6 +111,23 @@ def test_obstacle_ahead_is_passed_outside_the_collision_zone_and_the_path_regain
     assert max(after) < 0.15
 
 
+def test_state_names_the_sensor_that_saw_the_nearest_obstacle():
+    """source is "laser" for a post both sensors see (the laser point explains the echo), "sonar" for glass."""
+    post = [(1.2, 0.0, 0.1)]
+    nav = straight_nav()
+    feed(nav, 0.0, Pose2D(0.0, 0.0, 0.0), post, post)
+    st = nav.step(0.0)
+    assert math.isfinite(st.d) and st.source == "laser"
+    nav = straight_nav()
+    feed(nav, 0.0, Pose2D(0.0, 0.0, 0.0), [], post)
+    st = nav.step(0.0)
+    assert math.isfinite(st.d) and st.source == "sonar"
+    nav = straight_nav()
+    feed(nav, 0.0, Pose2D(0.0, 0.0, 0.0), [], [])
+    st = nav.step(0.0)
+    assert st.d == math.inf and st.source == ""
+
+
 def test_glass_seen_only_by_sonar_is_avoided():
     """An obstacle the laser does not see (glass) but the sonar does is still avoided."""
     glass = [(3.0, 0.0, 0.35)]

@@ -405,7 +405,7 @@ class NavigatorNode(Node):
         cmd.linear.x, cmd.angular.z = float(v), float(omega)
         self.cmd_pub.publish(cmd)
         out = AvoidanceStateMsg(zone=ZONES[s.zone], distance=float(s.d), bearing=float(s.bearing), weight=float(s.lam),
-                                source="", blocked=bool(s.blocked))
+                                source=s.source, blocked=bool(s.blocked))
         ns = int(round(self.now * 1e9))
         out.header.stamp.sec, out.header.stamp.nanosec = ns // 1_000_000_000, ns % 1_000_000_000
         out.header.frame_id = "base_link"

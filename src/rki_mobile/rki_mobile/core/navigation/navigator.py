@@ -227,6 +227,8 @@ class AvoidanceState:
         reason: Why the robot stops, if it does ("" otherwise).
         progress: Arc length reached on the path [m].
         cross_track: Distance of the robot from the path [m].
+        source: Which sensor saw the nearest relevant obstacle (the readings' source,
+            e.g. "sonar" or "laser"; "" if none).
     """
 
     stamp: float
@@ -248,6 +250,7 @@ class AvoidanceState:
     reason: str
     progress: float
     cross_track: float
+    source: str = ""
 
 
 class Navigator:
@@ -273,6 +276,8 @@ class Navigator:
         self._pose_stamp: float | None = None
         self._readings: dict[str, RangeReadings] = {}
         self._cache: dict[str, tuple] = {}
+        self._point_sources: tuple[np.ndarray, np.ndarray] = (np.zeros(0, dtype=object), np.zeros(0, dtype=object))
+        self._step_source = ""
         self._bumper_stamp: float | None = None
         self._contact: np.ndarray | None = None   # latched sector contacts not yet handled
         self._v = 0.0
@@ -475,6 +480,9 @@ class Navigator:
     def _points(self, now: float) -> tuple[np.ndarray, np.ndarray]:
         """All fresh points and the unmapped ones, robot frame (the map test is done once per scan).
 
+        The source of each point (the readings' ``source``) is left in
+        ``self._point_sources`` as (all, unmapped) arrays of the same lengths.
+
         A wide sonar beam only says that its echo lies somewhere on the arc of its
         cone; if a fresh laser point lies on that arc (same range within
         ``sonar_laser_tolerance``, inside the cone), the laser point explains the
@@ -504,6 +512,7 @@ class Navigator:
         laser = np.vstack([cch[2] for cch in narrow]) if narrow else np.zeros((0, 2))
         laser_ids = tuple(id(cch[0]) for cch in narrow)
         all_p, unk_p = [np.zeros((0, 2))], [np.zeros((0, 2))]
+        all_n, unk_n, names = [], [], []
         self._oldest_scan = min((cch[0].stamp for _, cch in fresh), default=now)
         for src, cached in fresh:
             r, mf, pts, beams, mask, keep, key = cached
@@ -518,6 +527,11 @@ class Navigator:
                     self._remember(r, pts[mask & keep], beams[mask & keep], pose)
             all_p.append(pts[keep])
             unk_p.append(pts[keep & mask])
+            names.append(src)
+            all_n.append(len(all_p[-1]))
+            unk_n.append(len(unk_p[-1]))
+        names_a = np.array(names, dtype=object)
+        self._point_sources = (np.repeat(names_a, all_n), np.repeat(names_a, unk_n))
         return np.vstack(all_p), np.vstack(unk_p)
 
     def _explained(self, r: RangeReadings, laser: np.ndarray) -> np.ndarray:
@@ -751,7 +765,7 @@ class Navigator:
         st = AvoidanceState(float(now), mode, zone, float(d), float(bearing), float(lam), float(vb),
                             float(wb), float(vh), float(wh), float(v), float(w), blocked,
                             float(stalled), announcement, self._replan, reason, float(progress),
-                            float(cross))
+                            float(cross), self._step_source if math.isfinite(d) else "")
         self.last_state = st
         return st
 
@@ -763,6 +777,7 @@ class Navigator:
         """
         if not (isinstance(now, (int, float)) and math.isfinite(now)):
             raise InvalidInput(f"step time must be finite [s], got {now!r}")
+        self._step_source = ""      # set below with the nearest obstacle; _finish reports it
         c = self.config
         z = c.zones
         inf = math.inf
@@ -777,15 +792,16 @@ class Navigator:
         pose = self._pose
         assert pose is not None
         pts_all, pts_unk = self._points(now)
-        rep_all = nearest_obstacle(pts_all, ["*"] * len(pts_all), z.robot_radius)
-        rep_unk = nearest_obstacle(pts_unk, ["*"] * len(pts_unk), z.robot_radius)
+        src_all, src_unk = self._point_sources
+        rep_all = nearest_obstacle(pts_all, src_all, z.robot_radius)
+        rep_unk = nearest_obstacle(pts_unk, src_unk, z.robot_radius)
         # the map's obstacles are cleared by the planned path only while the robot is on it
         off_path = (self._follower is not None and math.isfinite(c.off_path)
                     and self._follower.project(pose.x, pose.y, update=False).cross_track > c.off_path)
         if rep_all.d < z.d_collision or off_path:
-            d, bearing = rep_all.d, rep_all.bearing
+            d, bearing, self._step_source = rep_all.d, rep_all.bearing, rep_all.source
         else:
-            d, bearing = rep_unk.d, rep_unk.bearing
+            d, bearing, self._step_source = rep_unk.d, rep_unk.bearing, rep_unk.source
         zone = zone_of(d, z)
         lam = obstacle_share(d, z)
         # unmapped points near the robot, for a replan around them
