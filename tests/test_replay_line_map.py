@@ -3,9 +3,10 @@
 bags/mobile_tour also holds line_map_node's outputs as they were accepted:
 the lines of every scan (/scan_lines) and the line map W (/line_map, the last
 message is the map at the end of the tour). The recorded /scan and /pose are
-fed in bag order (a) straight into the cores (scan_to_points,
-extract_lines_tracking, LineMap.add_scan with the node's default parameters,
-each scan placed with the pose interpolated at its stamp) and (b) into line_map_node
+fed in bag order (a) straight into the node's core (LineMapBuilder with the
+node's default parameters: scan_to_points, extract_lines_tracking,
+LineMap.add_scan; each scan placed with the pose interpolated at its stamp)
+and (b) into line_map_node
 over DDS in this process. Both replays must agree with each other exactly and
 with the recording within the tolerances below.
 """
@@ -13,7 +14,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 import pytest
 from geometry_msgs.msg import PoseWithCovarianceStamped
 from rclpy.node import Node
@@ -26,8 +26,8 @@ from replay import bag_dir, read, stamp_ns
 
 from rki_mobile.conversions import yaw_of
 from rki_mobile.core.geometry2d import Pose2D
-from rki_mobile.core.lines import LineMap, MatchConfig, TrackingConfig, extract_lines_tracking, scan_to_points
-from rki_mobile.nodes.line_map_node import PARAMS, LineMapNode
+from rki_mobile.core.lines import LineMapBuilder
+from rki_mobile.nodes.line_map_node import PARAMS, LineMapNode, builder_config
 from rki_mobile.nodes.topology_node import GRAPH_QOS
 from rki_mobile.pose_history import PoseHistory
 
@@ -66,36 +66,28 @@ def tour():
             "map": recorded_maps[-1]}
 
 
-def replay_cores(inputs) -> tuple[dict[int, Segs], LineMap]:
-    """Every scan placed with the pose interpolated at its stamp, its lines extracted and fused into W."""
+def replay_cores(inputs) -> tuple[dict[int, Segs], LineMapBuilder]:
+    """Every scan placed with the pose interpolated at its stamp, through the node's core (LineMapBuilder)."""
     history = PoseHistory(100_000, DEFAULTS["max_pose_gap"])
     for topic, m in inputs:
         if topic == "/pose":
             history.add(stamp_ns(m) * 1e-9, *pose_tuple(m))
-    tracking = TrackingConfig(eps_max=DEFAULTS["eps_max"], min_points=DEFAULTS["min_points"],
-                              min_length=DEFAULTS["min_length"])
-    lmap = LineMap(MatchConfig(box_margin=DEFAULTS["box_margin"], max_angle=DEFAULTS["max_angle"],
-                               max_dist=DEFAULTS["max_dist"], fusion=DEFAULTS["fusion"],
-                               evidence_points=DEFAULTS["evidence_points"]))
+    builder = LineMapBuilder(builder_config(DEFAULTS))
     per_scan = {}
     for topic, m in inputs:
         if topic != "/scan":
             continue
         at = history.at(stamp_ns(m) * 1e-9)
-        if at is None:
-            continue
-        pts = scan_to_points(np.asarray(m.ranges, dtype=float), m.angle_min, m.angle_increment,
-                             Pose2D(at[0], at[1], at[2]), m.range_min, m.range_max)
-        lines = extract_lines_tracking(pts, tracking)
-        per_scan[stamp_ns(m)] = [(s.x1, s.y1, s.x2, s.y2) for s in lines.world]
-        if at[3] <= DEFAULTS["max_pose_sigma"]:
-            lmap.add_scan(lines.world, pts)
-    return per_scan, lmap
+        out = builder.integrate(None if at is None else Pose2D(at[0], at[1], at[2]),
+                                math.inf if at is None else at[3], m.ranges, m.angle_min, m.angle_increment,
+                                m.range_min, m.range_max)
+        if out.status not in ("no_pose", "refused"):
+            per_scan[stamp_ns(m)] = [(s.x1, s.y1, s.x2, s.y2) for s in out.lines]
+    return per_scan, builder
 
 
-def final_lines(lmap: LineMap) -> list[tuple[Segs, int]]:
-    return [((m.segment.x1, m.segment.y1, m.segment.x2, m.segment.y2), m.count)
-            for m in lmap.kept(DEFAULTS["min_observations"], DEFAULTS["max_misses"])]
+def final_lines(builder: LineMapBuilder) -> list[tuple[Segs, int]]:
+    return [((m.segment.x1, m.segment.y1, m.segment.x2, m.segment.y2), m.count) for m in builder.kept()]
 
 
 def replay_node(rclpy_context, spin_until, inputs) -> tuple[dict[int, Segs], LineMapMsg]:
@@ -114,10 +106,10 @@ def replay_node(rclpy_context, spin_until, inputs) -> tuple[dict[int, Segs], Lin
     assert spin_until(nodes, lambda: all(p.get_subscription_count() > 0 for p in pubs.values())
                       and floor_pub.get_subscription_count() > 0, 5.0)
     floor_pub.publish(Int32(data=2))
-    assert spin_until(nodes, lambda: node.floor == 2, 2.0)
+    assert spin_until(nodes, lambda: node.builder.floor == 2, 2.0)
     n_scans = 0
     def progress():
-        return (node.history.times[-1] if len(node.history) else None), node.counts["scans"]
+        return (node.history.times[-1] if len(node.history) else None), node.arrived
     for topic, m in inputs:
         before = progress()
         pubs[topic].publish(m)
@@ -127,7 +119,7 @@ def replay_node(rclpy_context, spin_until, inputs) -> tuple[dict[int, Segs], Lin
     n_maps = len(maps)
     node._publish_map()
     assert spin_until(nodes, lambda: len(maps) > n_maps, 2.0)
-    assert node.counts["scans"] == n_scans, node.counts
+    assert node.arrived == n_scans, node.builder.counts
     return per_scan, maps[-1]
 
 

@@ -78,8 +78,8 @@ def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_unt
     maps, per_scan, markers = got["line_map"], got["scan_lines"], got["line_map_markers"]
     rng = np.random.default_rng(4)
     scan_pub.publish(corridor_scan(1.0, 0.5, 0.005, rng))            # no pose yet: waits, then skipped, counted
-    assert spin_until([node, probe], lambda: node.counts["scans"] == 1 and len(node.pending) == 1, 2.0)
-    assert spin_until([node, probe], lambda: node.counts["no_pose"] == 1 and not node.pending, 2.0)
+    assert spin_until([node, probe], lambda: node.arrived == 1 and len(node.pending) == 1, 2.0)
+    assert spin_until([node, probe], lambda: node.builder.counts["no_pose"] == 1 and not node.pending, 2.0)
     bad = corridor_scan(8.8, 4.9, 0.005, rng)
     bad.ranges = [math.nan] * N_BEAMS                                  # all NaN: nothing extracted, no crash
     for k in range(40):
@@ -89,11 +89,11 @@ def test_corridor_walls_become_two_lines_seen_many_times(rclpy_context, spin_unt
         pose_pub.publish(pose_msg(x + 0.02, t + 0.01))
         spin_until([node, probe], lambda: len(node.history) >= 2 * (k + 1), 2.0)
         scan_pub.publish(corridor_scan(x, t, 0.005, rng))
-        spin_until([node, probe], lambda: node.counts["scans"] >= k + 2, 2.0)
+        spin_until([node, probe], lambda: node.arrived >= k + 2, 2.0)
     scan_pub.publish(bad)
-    assert spin_until([node, probe], lambda: node.counts["scans"] >= 42, 2.0)
-    assert node.counts["no_pose"] == 1 and node.counts["bad_scan"] == 0
-    assert node.counts["integrated"] == 41 and node.counts["lines"] >= 80   # the NaN scan adds no line
+    assert spin_until([node, probe], lambda: node.arrived >= 42, 2.0)
+    assert node.builder.counts["no_pose"] == 1 and node.builder.counts["refused"] == 0
+    assert node.builder.counts["integrated"] == 41 and node.builder.counts["lines"] >= 80   # the NaN scan adds no line
     assert spin_until([node, probe], lambda: bool(maps) and maps[-1].scans_integrated == 41, 3.0)
     lines = maps[-1].lines
     long = [ln for ln in lines if math.hypot(ln.end.x - ln.start.x, ln.end.y - ln.start.y) > 5.0]
@@ -116,8 +116,8 @@ def test_uncertain_pose_is_not_integrated(rclpy_context, spin_until):
     pose_pub.publish(pose_msg(2.0, 1.04, sigma=0.5))
     assert spin_until([node, probe], lambda: len(node.history) == 2, 2.0)
     scan_pub.publish(corridor_scan(2.0, 1.02, 0.005, np.random.default_rng(1)))
-    assert spin_until([node, probe], lambda: node.counts["uncertain"] == 1, 2.0)
-    assert node.counts["integrated"] == 0 and not node.maps
+    assert spin_until([node, probe], lambda: node.builder.counts["uncertain"] == 1, 2.0)
+    assert node.builder.counts["integrated"] == 0 and not node.builder.maps
 
 
 def test_line_topology_finds_the_door_between_two_rooms(rclpy_context, spin_until):
@@ -142,7 +142,7 @@ def test_line_topology_finds_the_door_between_two_rooms(rclpy_context, spin_unti
     for _ in range(3):   # seen three times each
         lmap.add(LineSegment(0.0, 2.0, 4.0, 2.0, 50, 0.005))
         lmap.add(LineSegment(4.9, 2.0, 10.0, 2.0, 60, 0.005))
-    node.maps[0] = lmap
+    node.builder.maps[0] = lmap
     node._publish_topology()
     assert spin_until([node, probe], lambda: bool(graphs), 5.0)
     g = graphs[-1]
@@ -183,7 +183,7 @@ def test_lines_seen_once_are_published_until_a_scan_sees_through_them(rclpy_cont
     pose_pub.publish(pose_msg(2.0, 1.01))
     assert spin_until([node, probe], lambda: len(node.history) == 2, 2.0)
     scan_pub.publish(corridor_scan(2.0, 1.0, 0.002, np.random.default_rng(3)))
-    assert spin_until([node, probe], lambda: node.counts["integrated"] == 1, 2.0)
+    assert spin_until([node, probe], lambda: node.builder.counts["integrated"] == 1, 2.0)
     node._publish_map()
     assert spin_until([node, probe], lambda: bool(maps), 2.0)
     walls = [ln for ln in maps[-1].lines if abs(ln.end.y - ln.start.y) < 0.05]

@@ -13,7 +13,8 @@ overlap and angle and distance are within tolerance, by the lecture's
 construction with the feet B, B' and the midpoints C, C'; otherwise it is
 added. Lines carry their observation count; ``line_map`` (transient local)
 and the RViz/Foxglove markers on ``line_map_markers`` hold the lines seen at
-least ``min_observations`` times. The core is ``rki_mobile.core.lines``.
+least ``min_observations`` times. The core is ``rki_mobile.core.lines``; the
+per-scan pipeline and W per floor are its ``LineMapBuilder``.
 
 The topological world model from the line map (lecture 2.3): with the
 building description of ``world_map`` (its named regions; elevator regions on
@@ -29,7 +30,6 @@ import math
 import time
 from collections import deque
 
-import numpy as np
 from geometry_msgs.msg import Point, PoseWithCovarianceStamped
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
@@ -42,18 +42,16 @@ from visualization_msgs.msg import Marker, MarkerArray
 from rki_mobile.conversions import map_to_msg, yaw_of
 from rki_mobile.core.errors import RkiError
 from rki_mobile.core.geometry2d import Pose2D
-from rki_mobile.core.lines import (BuildingDesc, ElevatorDesc, LineMap, LineSegment, MatchConfig, RegionDesc,
-                                   SplitMergeConfig, TrackingConfig, extract_lines_split_merge,
-                                   extract_lines_tracking, scan_to_points, topology_from_lines)
+from rki_mobile.core.lines import (EXTRACTORS, BuilderConfig, BuildingDesc, ElevatorDesc, LineMapBuilder,
+                                   LineSegment, MatchConfig, RegionDesc, TrackingConfig, topology_from_lines)
 from rki_mobile.nodes.fusion_node import LATCHED
 from rki_mobile.pose_history import PoseHistory
 from rki_mobile.nodes.topology_node import GRAPH_QOS
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
 
-EXTRACTORS = ("line_tracking", "split_and_merge")
 PARAMS = [
-    Param("extractor", "line_tracking", "Line extractor: line_tracking (the lecture's) or split_and_merge.",
+    Param("extractor", "line_tracking", f"Line extractor: {' or '.join(EXTRACTORS)} (the first is the lecture's).",
           read_only=True),
     Param("eps_max", 4e-4, "Line tracking: threshold of the lecture's error ε (mean squared distance) [m^2].",
           1e-8, 1.0, read_only=True),
@@ -101,6 +99,20 @@ def stamp_s(msg) -> float:
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
+def builder_config(p: dict) -> BuilderConfig:
+    """The core LineMapBuilder's configuration from this node's parameters (name -> value).
+
+    Raises:
+        InvalidInput: A parameter combination the core refuses.
+    """
+    tracking = TrackingConfig(eps_max=p["eps_max"], min_points=p["min_points"], min_length=p["min_length"])
+    match = MatchConfig(box_margin=p["box_margin"], max_angle=p["max_angle"], max_dist=p["max_dist"],
+                        fusion=p["fusion"], evidence_points=p["evidence_points"])
+    return BuilderConfig(p["extractor"], tracking, p["split_dist"], match, tuple(p["laser_mount"]),
+                         p["max_pose_sigma"], p["scan_stride"], p["min_observations"],
+                         None if p["max_misses"] < 0 else p["max_misses"])
+
+
 def segment_msg(seg: LineSegment, ident: int, observations: int) -> LineSegmentMsg:
     """rki_msgs/LineSegment with the normal form a x + b y = c (a^2 + b^2 = 1)."""
     dx, dy = seg.x2 - seg.x1, seg.y2 - seg.y1
@@ -117,20 +129,12 @@ class LineMapNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("line_map", **kwargs)
         p = self.params = declare_all(self, PARAMS)
-        if p["extractor"] not in EXTRACTORS:
-            raise ValueError(f"extractor '{p['extractor']}' unknown; valid: {', '.join(EXTRACTORS)}")
-        if len(p["laser_mount"]) != 3:
-            raise ValueError("laser_mount needs x, y, yaw")
-        self.tracking = TrackingConfig(eps_max=p["eps_max"], min_points=p["min_points"], min_length=p["min_length"])
-        self.split = SplitMergeConfig(split_dist=p["split_dist"], base=self.tracking)
-        self.match = MatchConfig(box_margin=p["box_margin"], max_angle=p["max_angle"], max_dist=p["max_dist"],
-                                 fusion=p["fusion"], evidence_points=p["evidence_points"])
-        self.maps: dict[int, LineMap] = {}
-        self.scans: dict[int, int] = {}
-        self.floor = 0
+        try:
+            self.builder = LineMapBuilder(builder_config(p))   # the per-scan pipeline and W per floor (core)
+        except RkiError as exc:
+            raise ValueError(str(exc)) from exc
         self.history = PoseHistory(HISTORY, p["max_pose_gap"])   # (x, y, yaw, sigma_xy) by stamp
-        self.counts = {"scans": 0, "integrated": 0, "no_pose": 0, "uncertain": 0, "bad_scan": 0, "lines": 0}
-        self.n_scan = 0
+        self.arrived = 0
         self.last_stamp = None
         # Scans wait (in arrival order) until a pose at or after their stamp arrived, so that they are placed by
         # interpolation, not with an older pose; after max_pose_gap of waiting they are placed with what there is.
@@ -153,10 +157,10 @@ class LineMapNode(Node):
 
     # ------------------------------------------------------------------ inputs
     def _on_floor(self, msg: Int32) -> None:
-        if int(msg.data) != self.floor:
+        if int(msg.data) != self.builder.floor:
             self.get_logger().info(f"floor {msg.data}: continuing with its line map")
             self._flush(everything=True)   # the waiting scans belong to the floor being left
-        self.floor = int(msg.data)
+        self.builder.set_floor(int(msg.data))
         self.history.clear()   # the pose history of the last floor must not place this floor's scans
 
     def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
@@ -178,7 +182,7 @@ class LineMapNode(Node):
         return None if at is None else (Pose2D(at[0], at[1], at[2]), at[3])
 
     def _on_scan(self, msg: LaserScan) -> None:
-        self.counts["scans"] += 1
+        self.arrived += 1
         self.pending.append((time.monotonic(), msg))
         if len(self.pending) > PENDING:   # the pose source is far behind: place the oldest with what there is
             self._integrate(self.pending.popleft()[1])
@@ -197,48 +201,26 @@ class LineMapNode(Node):
             self._integrate(self.pending.popleft()[1])
 
     def _integrate(self, msg: LaserScan) -> None:
-        """Place one scan with the pose at its stamp, extract its lines, publish them and fuse them into W."""
-        self.n_scan += 1
-        t = stamp_s(msg)
-        at = self.pose_at(t)
-        if at is None:
-            self.counts["no_pose"] += 1
+        """Place one scan with the pose at its stamp (core LineMapBuilder), publish its lines, log refusals."""
+        at = self.pose_at(stamp_s(msg))
+        out = self.builder.integrate(None if at is None else at[0], math.inf if at is None else at[1], msg.ranges,
+                                     msg.angle_min, msg.angle_increment, msg.range_min, msg.range_max)
+        if out.status == "refused":
+            self.get_logger().warning(f"scan refused: {out.error}", throttle_duration_sec=2.0)
             return
-        robot, sigma = at
-        mx, my, myaw = self.params["laser_mount"]
-        c, s = math.cos(robot.theta), math.sin(robot.theta)
-        sensor = Pose2D(robot.x + c * mx - s * my, robot.y + s * mx + c * my, robot.theta + myaw)
-        try:
-            pts = scan_to_points(np.asarray(msg.ranges, dtype=float), msg.angle_min, msg.angle_increment, sensor,
-                                 msg.range_min, msg.range_max)
-            if self.params["extractor"] == "line_tracking":
-                lines = extract_lines_tracking(pts, self.tracking)
-            else:
-                lines = extract_lines_split_merge(pts, self.split)
-        except RkiError as exc:
-            self.counts["bad_scan"] += 1
-            self.get_logger().warning(f"scan refused: {exc}", throttle_duration_sec=2.0)
+        if out.status == "no_pose":
             return
-        out = LineSegmentArray(extractor=self.params["extractor"], points_used=int(len(pts.beam)),
-                               points_skipped=int(pts.n_invalid))
-        out.header.stamp = msg.header.stamp
-        out.header.frame_id = self.params["map_frame"]
-        out.segments = [segment_msg(seg, 0, 1) for seg in lines.world]
-        self.scan_pub.publish(out)
-        if sigma > self.params["max_pose_sigma"]:
-            self.counts["uncertain"] += 1
-            return
-        if self.n_scan % self.params["scan_stride"]:
-            return
-        lmap = self.maps.setdefault(self.floor, LineMap(self.match))
-        # fuse the scan's lines, then count its points as evidence for (or against) the other lines of W
-        ev = lmap.add_scan(lines.world, pts)
-        if ev.refused:   # a zero-length line from a degenerate fit
-            self.get_logger().warning(f"{ev.refused} line(s) refused: {ev.reasons[0]}", throttle_duration_sec=2.0)
-        self.counts["integrated"] += 1
-        self.counts["lines"] += len(lines.world)
-        self.scans[self.floor] = self.scans.get(self.floor, 0) + 1
-        self.last_stamp = msg.header.stamp
+        lines = LineSegmentArray(extractor=self.params["extractor"], points_used=int(len(out.points.beam)),
+                                 points_skipped=int(out.points.n_invalid))
+        lines.header.stamp = msg.header.stamp
+        lines.header.frame_id = self.params["map_frame"]
+        lines.segments = [segment_msg(seg, 0, 1) for seg in out.lines]
+        self.scan_pub.publish(lines)
+        if out.status == "integrated":
+            if out.evidence.refused:   # a zero-length line from a degenerate fit
+                self.get_logger().warning(f"{out.evidence.refused} line(s) refused: {out.evidence.reasons[0]}",
+                                          throttle_duration_sec=2.0)
+            self.last_stamp = msg.header.stamp
 
     def _on_world_map(self, msg: PolygonMap) -> None:
         """The building description: named regions and the elevators (overlapping elevator regions)."""
@@ -263,11 +245,11 @@ class LineMapNode(Node):
         self.building = BuildingDesc(tuple(regions), elevators)
 
     def _publish_topology(self) -> None:
-        lmap = self.maps.get(self.floor)
+        lmap, floor = self.builder.map(), self.builder.floor
         if self.building is None or lmap is None:
             return
         try:
-            topo, gaps = topology_from_lines(lmap.segments(*self._keep_rule()), self.building, self.floor)
+            topo, gaps = topology_from_lines(self.builder.segments(), self.building, floor)
         except RkiError as exc:
             self.get_logger().warning(f"line_topology: {exc}", throttle_duration_sec=30.0)
             return
@@ -277,21 +259,21 @@ class LineMapNode(Node):
         doors = sum(1 for e in topo.edges if e.type == "door")
         if doors != self.doors_found:
             self.doors_found = doors
-            self.get_logger().info(f"line_topology, floor {self.floor}: {len(topo.nodes)} nodes, {doors} doors, "
+            self.get_logger().info(f"line_topology, floor {floor}: {len(topo.nodes)} nodes, {doors} doors, "
                                    f"{len(topo.edges) - doors} other edges from {len(lmap)} lines")
 
     # ------------------------------------------------------------------ output
     def _publish_map(self) -> None:
-        lmap = self.maps.get(self.floor)
-        if lmap is None:
+        b = self.builder
+        if b.map() is None:
             return
-        msg = LineMapMsg(floor=self.floor, scans_integrated=int(self.scans.get(self.floor, 0)))
+        msg = LineMapMsg(floor=b.floor, scans_integrated=int(b.scans.get(b.floor, 0)))
         msg.header.frame_id = self.params["map_frame"]
         if self.last_stamp is not None:
             msg.header.stamp = self.last_stamp
-        msg.lines = [segment_msg(m.segment, i + 1, m.count) for i, m in enumerate(lmap.kept(*self._keep_rule()))]
+        msg.lines = [segment_msg(m.segment, i + 1, m.count) for i, m in enumerate(b.kept())]
         self.map_pub.publish(msg)
-        marker = Marker(ns="line_map", id=self.floor, type=Marker.LINE_LIST, action=Marker.ADD)
+        marker = Marker(ns="line_map", id=b.floor, type=Marker.LINE_LIST, action=Marker.ADD)
         marker.header = msg.header
         marker.pose.orientation.w = 1.0
         marker.scale.x = 0.05
@@ -300,17 +282,12 @@ class LineMapNode(Node):
             marker.points.extend([ln.start, ln.end])
         self.marker_pub.publish(MarkerArray(markers=[marker]))
 
-    def _keep_rule(self) -> tuple[int, int | None]:
-        """(min_count, max_misses) of the published lines."""
-        misses = self.params["max_misses"]
-        return self.params["min_observations"], (None if misses < 0 else misses)
-
     def _log_counts(self) -> None:
-        c = self.counts
-        n = len(self.maps.get(self.floor, ()))
-        self.get_logger().info(f"{c['scans']} scans ({c['integrated']} integrated, {c['no_pose']} without pose, "
-                               f"{c['uncertain']} with an uncertain pose, {c['bad_scan']} refused), floor "
-                               f"{self.floor}: {n} lines in W", throttle_duration_sec=9.0)
+        c, b = self.builder.counts, self.builder
+        lmap = b.map()
+        self.get_logger().info(f"{self.arrived} scans ({c['integrated']} integrated, {c['no_pose']} without pose, "
+                               f"{c['uncertain']} with an uncertain pose, {c['refused']} refused), floor "
+                               f"{b.floor}: {0 if lmap is None else len(lmap)} lines in W", throttle_duration_sec=9.0)
 
 
 NODE_CLASS = LineMapNode
