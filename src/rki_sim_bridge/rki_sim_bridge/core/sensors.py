@@ -505,15 +505,19 @@ class LaserModel:
         Returns:
             Ranges, shape (num_beams,) [m]: +inf no return, -inf too close, NaN dropout.
         """
-        c = self.cfg
-        r = self.true_ranges(x, y, theta, opaque)
-        if c.noise_std > 0.0:
-            r = r + c.noise_std * self.rng.standard_normal(r.shape[0])
-        r[r > c.range_max] = np.inf
-        r[r < c.range_min] = -np.inf
-        if c.dropout_prob > 0.0:
-            r[self.rng.random(r.shape[0]) < c.dropout_prob] = np.nan
-        return r
+        return _noisy_rep117(self.true_ranges(x, y, theta, opaque), self.cfg, self.rng)
+
+
+def _noisy_rep117(r: np.ndarray, c: LaserConfig | SonarConfig, rng: np.random.Generator) -> np.ndarray:
+    """True ranges plus Gaussian noise, REP 117 encoded (+inf beyond range_max, -inf below range_min),
+    then NaN dropouts; the laser and the sonar share this (noise drawn first, then the dropouts)."""
+    if c.noise_std > 0.0:
+        r = r + c.noise_std * rng.standard_normal(r.shape[0])
+    r[r > c.range_max] = np.inf
+    r[r < c.range_min] = -np.inf
+    if c.dropout_prob > 0.0:
+        r[rng.random(r.shape[0]) < c.dropout_prob] = np.nan
+    return r
 
 
 class SonarModel:
@@ -568,15 +572,7 @@ class SonarModel:
         Returns:
             Ranges, shape (num_sensors,) [m]: +inf no echo, -inf too close, NaN dropout.
         """
-        c = self.cfg
-        r = self.true_ranges(x, y, theta, segments)
-        if c.noise_std > 0.0:
-            r = r + c.noise_std * self.rng.standard_normal(r.shape[0])
-        r[r > c.range_max] = np.inf
-        r[r < c.range_min] = -np.inf
-        if c.dropout_prob > 0.0:
-            r[self.rng.random(r.shape[0]) < c.dropout_prob] = np.nan
-        return r
+        return _noisy_rep117(self.true_ranges(x, y, theta, segments), self.cfg, self.rng)
 
 
 class LandmarkModel:
