@@ -96,6 +96,53 @@ def message_class(msgtype: str):
                                       f"(cannot import {pkg}.msg.{name}: {exc})") from exc
 
 
+class TopicSelection:
+    """Which topics a node takes (recorder, live view): the listed ones, or all but those ``exclude`` matches.
+
+    Args:
+        node: The node (resolves the listed names in its namespace).
+        topics: Topic names; empty entries are ignored, none listed means all.
+        exclude: Regular expression of topics left out when taking all ("" excludes nothing).
+
+    Raises:
+        ValueError: ``exclude`` is not a regular expression.
+    """
+
+    def __init__(self, node: Node, topics: list[str], exclude: str) -> None:
+        try:
+            self.exclude = re.compile(exclude) if exclude else None
+        except re.error as exc:
+            raise ValueError(f"parameter 'exclude' = '{exclude}' is not a regular expression: {exc}") from exc
+        listed = [t for t in topics if t.strip()]
+        self.wanted = {node.resolve_topic_name(t) for t in listed} if listed else None
+
+    def __call__(self, topic: str) -> bool:
+        if self.wanted is not None:
+            return topic in self.wanted
+        return not (self.exclude is not None and self.exclude.search(topic))
+
+    def describe(self) -> str:
+        return "all topics" if self.wanted is None else str(sorted(self.wanted))
+
+    def new_topics(self, node: Node, known) -> list[tuple[str, str, list]]:
+        """(topic, type, publisher infos) of every wanted topic not in ``known`` that has a publisher.
+
+        A topic with only subscribers so far is left for later (its publishers' QoS is not known
+        yet); of several types the first is taken, with a warning.
+        """
+        out = []
+        for topic, types in node.get_topic_names_and_types():
+            if topic in known or not self(topic):
+                continue
+            infos = node.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue
+            if len(types) > 1:
+                node.get_logger().warning(f"topic '{topic}' has several types {types}; taking {types[0]}")
+            out.append((topic, types[0], infos))
+        return out
+
+
 class BagRecorderNode(Node):
     """Records topics raw into a rosbag2 MCAP bag; see the module docstring."""
 
@@ -108,12 +155,7 @@ class BagRecorderNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("bag_recorder", **kwargs)
         p = self.params = declare_all(self, PARAMS)
-        try:
-            self._exclude = re.compile(p["exclude"]) if p["exclude"] else None
-        except re.error as exc:
-            raise ValueError(f"parameter 'exclude' = '{p['exclude']}' is not a regular expression: {exc}") from exc
-        wanted = [t for t in p["topics"] if t.strip()]
-        self._wanted = {self.resolve_topic_name(t) for t in wanted} if wanted else None
+        self._select = TopicSelection(self, p["topics"], p["exclude"])
         out = datetime.now().strftime(p["output"] or "rosbag2_%Y_%m_%d-%H_%M_%S")
         self._use_sim_time = bool(self.get_parameter("use_sim_time").value)
         try:
@@ -130,27 +172,15 @@ class BagRecorderNode(Node):
         # Discovery is wall-clock work: a steady timer, so that it also runs before /clock starts (use_sim_time).
         self._timer = self.create_timer(p["discovery_period"], self.discover, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(
-            f"recording {'all topics' if self._wanted is None else sorted(self._wanted)} into '{self.writer.path}'"
+            f"recording {self._select.describe()} into '{self.writer.path}'"
             f"{' (sim time)' if self._use_sim_time else ''}")
         self.discover()
 
     # ------------------------------------------------------------------ discovery
-    def _wants(self, topic: str) -> bool:
-        if self._wanted is not None:
-            return topic in self._wanted
-        return not (self._exclude is not None and self._exclude.search(topic))
-
     def discover(self) -> None:
         """Subscribe to every wanted topic that has a publisher and is not subscribed yet."""
-        for topic, types in self.get_topic_names_and_types():
-            if topic in self._subs or topic in self._skipped or not self._wants(topic):
-                continue
-            infos = self.get_publishers_info_by_topic(topic)
-            if not infos:
-                continue  # only subscribers so far: the publishers' QoS is not known yet
-            if len(types) > 1:
-                self.get_logger().warning(f"topic '{topic}' has several types {types}; recording {types[0]}")
-            self._subscribe(topic, types[0], infos)
+        for topic, msgtype, infos in self._select.new_topics(self, self._subs.keys() | self._skipped.keys()):
+            self._subscribe(topic, msgtype, infos)
 
     def _subscribe(self, topic: str, msgtype: str, infos: list) -> None:
         offered = [offered_qos_from_rclpy(i.qos_profile) for i in infos]
@@ -208,7 +238,7 @@ class BagRecorderNode(Node):
                 self.get_logger().warning(f"{len(self._before_clock)} message(s) not stored: no /clock arrived "
                                           "(use_sim_time is true but nothing publishes /clock)")
             self.summary = self.writer.close()
-            missing = sorted((self._wanted or set()) - set(self._subs))
+            missing = sorted((self._select.wanted or set()) - set(self._subs))
             text = self.summary.table() + (f"\nnever published: {missing}" if missing else "")
             try:
                 self.get_logger().info(text)

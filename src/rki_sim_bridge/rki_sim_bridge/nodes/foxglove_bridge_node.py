@@ -24,7 +24,6 @@ older ``foxglove.websocket.v1``), which current Foxglove versions offer.
 from __future__ import annotations
 
 import math
-import re
 import threading
 import time
 from collections import deque
@@ -37,7 +36,8 @@ from rclpy.qos import DurabilityPolicy
 
 from rki_sim_bridge.bags import TypeRegistry
 from rki_sim_bridge.bags.errors import BagError, UnknownMessageTypeError
-from rki_sim_bridge.nodes.bag_recorder_node import message_class, offered_qos_from_rclpy, subscription_qos
+from rki_sim_bridge.nodes.bag_recorder_node import (TopicSelection, message_class, offered_qos_from_rclpy,
+                                                    subscription_qos)
 from rki_mobile.ros_params import Param, declare_all
 from rki_mobile.spin import run_node
 
@@ -97,12 +97,7 @@ class FoxgloveBridgeNode(Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("foxglove_bridge", **kwargs)
         p = self.params = declare_all(self, PARAMS)
-        try:
-            self._exclude = re.compile(p["exclude"]) if p["exclude"] else None
-        except re.error as exc:
-            raise ValueError(f"parameter 'exclude' = '{p['exclude']}' is not a regular expression: {exc}") from exc
-        wanted = [t for t in p["topics"] if t.strip()]
-        self._wanted = {self.resolve_topic_name(t) for t in wanted} if wanted else None
+        self._select = TopicSelection(self, p["topics"], p["exclude"])
         self._use_sim_time = bool(self.get_parameter("use_sim_time").value)
         self._types = TypeRegistry()
         self._topics: dict[str, _Topic] = {}
@@ -116,7 +111,7 @@ class FoxgloveBridgeNode(Node):
         self.get_logger().info(
             f"Foxglove live view at {self.url}: in Foxglove choose 'Open connection' > 'Foxglove WebSocket' and "
             f"enter this URL (web app: {self.server.app_url()}); offering "
-            f"{'all topics' if self._wanted is None else sorted(self._wanted)}"
+            f"{self._select.describe()}"
             f"{' (receive times in sim time)' if self._use_sim_time else ''}")
         if p["host"] not in ("127.0.0.1", "localhost", "::1"):
             self.get_logger().warning(f"the live view is reachable from the network on '{p['host']}' "
@@ -170,24 +165,12 @@ class FoxgloveBridgeNode(Node):
                              f"(parameters 'host', 'port'): {exc}") from exc
 
     # ------------------------------------------------------------------ discovery
-    def _wants(self, topic: str) -> bool:
-        if self._wanted is not None:
-            return topic in self._wanted
-        return not (self._exclude is not None and self._exclude.search(topic))
-
     def discover(self) -> None:
         """Offer every wanted topic that has a publisher; withdraw offered topics without publishers."""
         for name in [n for n in self._topics if self.count_publishers(n) == 0]:
             self._withdraw(name)
-        for topic, types in self.get_topic_names_and_types():
-            if topic in self._topics or topic in self._skipped or not self._wants(topic):
-                continue
-            infos = self.get_publishers_info_by_topic(topic)
-            if not infos:
-                continue  # only subscribers so far: the publishers' QoS is not known yet
-            if len(types) > 1:
-                self.get_logger().warning(f"topic '{topic}' has several types {types}; offering {types[0]}")
-            self._offer(topic, types[0], infos)
+        for topic, msgtype, infos in self._select.new_topics(self, self._topics.keys() | self._skipped.keys()):
+            self._offer(topic, msgtype, infos)
 
     def _offer(self, topic: str, msgtype: str, infos: list) -> None:
         offered = [offered_qos_from_rclpy(i.qos_profile) for i in infos]
