@@ -61,7 +61,7 @@ from typing import Callable, Mapping, Sequence
 
 import numpy as np
 
-from .errors import InvalidInput, NotPositiveDefinite, UnknownName
+from .errors import InvalidInput, NotPositiveDefinite, finite_float, UnknownName
 from .geometry2d import Pose2D, wrap_angle
 
 __all__ = ["EkfConfig", "LocalizationEkf", "UpdateResult", "InputStatus", "InputCounters",
@@ -195,19 +195,6 @@ def nees(estimate: Sequence[float], covariance: np.ndarray, truth: Sequence[floa
 # ----------------------------------------------------------------------------------------
 # Validation
 # ----------------------------------------------------------------------------------------
-
-def _finite(name: str, value: object) -> float:
-    """``float(value)`` if it is a finite real number, else InvalidInput naming ``name``."""
-    if isinstance(value, bool):
-        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number")
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number") from None
-    if not math.isfinite(v):
-        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number")
-    return v
-
 
 def _covariance(name: str, value: object, m: int, definite: bool = True) -> np.ndarray:
     """Validate an m x m covariance: finite, symmetric, positive (semi-)definite.
@@ -409,8 +396,8 @@ class LocalizationEkf:
         self.config = config or EkfConfig()
         self._maps: dict[int, dict[int, tuple[float, float]]] = {}
         for f, lms in (landmarks or {}).items():
-            self._maps[int(f)] = {int(i): (_finite(f"landmarks[{f}][{i}].x", p[0]),
-                                           _finite(f"landmarks[{f}][{i}].y", p[1]))
+            self._maps[int(f)] = {int(i): (finite_float(f"landmarks[{f}][{i}].x", p[0]),
+                                           finite_float(f"landmarks[{f}][{i}].y", p[1]))
                                   for i, p in lms.items()}
         self.counters: dict[str, InputCounters] = {}
         self.predictions = 0
@@ -483,16 +470,16 @@ class LocalizationEkf:
             InvalidInput: For non-finite values or an invalid covariance.
         """
         pose = pose or Pose2D()
-        s = np.array([_finite("pose.x", pose.x), _finite("pose.y", pose.y),
-                      _finite("pose.theta", pose.theta),
-                      self._s[3] if gyro_bias is None else _finite("gyro_bias", gyro_bias), 0.0])
+        s = np.array([finite_float("pose.x", pose.x), finite_float("pose.y", pose.y),
+                      finite_float("pose.theta", pose.theta),
+                      self._s[3] if gyro_bias is None else finite_float("gyro_bias", gyro_bias), 0.0])
         Pp = np.diag([1.0, 1.0, 0.1]) if pose_covariance is None else \
             _covariance("pose_covariance", pose_covariance, 3)
         bstd = math.sqrt(self._P[3, 3]) if gyro_bias_std is None else \
-            _finite("gyro_bias_std", gyro_bias_std)
+            finite_float("gyro_bias_std", gyro_bias_std)
         if not bstd > 0.0:
             raise InvalidInput(f"gyro_bias_std={bstd!r} is invalid; valid: > 0")
-        t = _finite("stamp", stamp)
+        t = finite_float("stamp", stamp)
         P = np.zeros((_N, _N))
         P[:3, :3] = Pp
         P[3, 3] = bstd * bstd
@@ -622,12 +609,12 @@ class LocalizationEkf:
             InvalidInput: For non-finite values or dt <= 0 (named); NotPositiveDefinite
                 for an invalid cov_u. The state is unchanged.
         """
-        t = _finite("stamp", stamp)
-        dt = _finite("dt", dt)
+        t = finite_float("stamp", stamp)
+        dt = finite_float("dt", dt)
         if dt <= 0.0:
             raise InvalidInput(f"dt={dt!r} is invalid; valid: > 0 s")
-        dd = _finite("delta_d", delta_d)
-        dth = _finite("delta_theta", delta_theta)
+        dd = finite_float("delta_d", delta_d)
+        dth = finite_float("delta_theta", delta_theta)
         Q = _covariance("cov_u", cov_u, 2, definite=False)
         self._add("odometry", t, 0, lambda: self._apply_predict(t, dt, dd, dth, Q), 0)
 
@@ -685,8 +672,8 @@ class LocalizationEkf:
         Raises:
             InvalidInput: For a non-finite stamp or yaw_rate (state unchanged).
         """
-        t = _finite("stamp", stamp)
-        z = _finite("yaw_rate", yaw_rate)
+        t = finite_float("stamp", stamp)
+        z = finite_float("yaw_rate", yaw_rate)
         H = np.array([[0.0, 0.0, 0.0, 1.0, 1.0]])
         R = np.array([[self._r_gyro]])
 
@@ -719,13 +706,13 @@ class LocalizationEkf:
             InvalidInput: Non-finite values, mismatched lengths or another floor;
                 UnknownName for an id not in the floor's map. State unchanged.
         """
-        t = _finite("stamp", stamp)
+        t = finite_float("stamp", stamp)
         if int(floor) != self.floor:
             raise InvalidInput(f"floor={floor!r} is not the filter's floor {self.floor}; "
                                "call reset() with the new floor after an elevator ride")
         ids_l = [int(i) for i in ids]
-        rs = [_finite(f"ranges[{k}]", v) for k, v in enumerate(ranges)]
-        bs = [_finite(f"bearings[{k}]", v) for k, v in enumerate(bearings)]
+        rs = [finite_float(f"ranges[{k}]", v) for k, v in enumerate(ranges)]
+        bs = [finite_float(f"bearings[{k}]", v) for k, v in enumerate(bearings)]
         if not len(ids_l) == len(rs) == len(bs):
             raise InvalidInput(f"ids, ranges, bearings have lengths {len(ids_l)}, {len(rs)}, "
                                f"{len(bs)}; valid: equal lengths")
@@ -740,9 +727,9 @@ class LocalizationEkf:
         R = self._r_lm
         if range_std is not None or bearing_std is not None:
             rstd = self.config.landmark_range_std if range_std is None else \
-                _finite("range_std", range_std)
+                finite_float("range_std", range_std)
             bstd = self.config.landmark_bearing_std if bearing_std is None else \
-                _finite("bearing_std", bearing_std)
+                finite_float("bearing_std", bearing_std)
             R = _covariance("landmark R", np.diag([rstd ** 2, bstd ** 2]), 2)
         pts = [lm_map[i] for i in ids_l]
 
@@ -779,8 +766,8 @@ class LocalizationEkf:
         Raises:
             InvalidInput / NotPositiveDefinite: For bad values (state unchanged).
         """
-        z = (_finite("pose.x", pose.x), _finite("pose.y", pose.y),
-             _finite("pose.theta", pose.theta))
+        z = (finite_float("pose.x", pose.x), finite_float("pose.y", pose.y),
+             finite_float("pose.theta", pose.theta))
         H = np.zeros((3, _N))
         H[0, 0] = H[1, 1] = H[2, 2] = 1.0
 
@@ -813,8 +800,8 @@ class LocalizationEkf:
         Raises:
             InvalidInput / NotPositiveDefinite: For bad values (state unchanged).
         """
-        zr, za = _finite("rho", rho), _finite("alpha", alpha)
-        mr, ma = _finite("map_rho", map_rho), _finite("map_alpha", map_alpha)
+        zr, za = finite_float("rho", rho), finite_float("alpha", alpha)
+        mr, ma = finite_float("map_rho", map_rho), finite_float("map_alpha", map_alpha)
         if zr < 0.0 or mr < 0.0:
             raise InvalidInput(f"rho={zr!r}, map_rho={mr!r}; valid: >= 0 m (Hesse normal form)")
         cm, sm = math.cos(ma), math.sin(ma)
@@ -846,7 +833,7 @@ class LocalizationEkf:
         Raises:
             InvalidInput / NotPositiveDefinite: For bad values (state unchanged).
         """
-        t = _finite("stamp", stamp)
+        t = finite_float("stamp", stamp)
         R0 = np.asarray(covariance, dtype=float)
         m = 1 if R0.ndim == 0 else R0.shape[0]
         R = _covariance("covariance", R0, m)
@@ -875,7 +862,7 @@ class LocalizationEkf:
         Returns:
             {name: status}; an input never seen has age inf and is not live.
         """
-        now = _finite("now", now)
+        now = finite_float("now", now)
         out = {}
         for n in dict.fromkeys([*names, *self._last_stamp]):
             last = self._last_stamp.get(n)

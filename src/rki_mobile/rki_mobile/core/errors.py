@@ -5,6 +5,8 @@ Nodes catch ``RkiError`` and answer services with the matching error code.
 """
 from __future__ import annotations
 
+import math
+
 
 class RkiError(Exception):
     """Base class of every error raised by rki_mobile's core."""
@@ -12,6 +14,19 @@ class RkiError(Exception):
 
 class InvalidInput(RkiError, ValueError):
     """An argument is malformed, non-finite or out of range."""
+
+
+def finite_float(name: str, value: object) -> float:
+    """``float(value)`` if it is a finite real number (not a bool), else InvalidInput naming ``name``."""
+    if isinstance(value, bool):
+        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number")
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number") from None
+    if not math.isfinite(v):
+        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number")
+    return v
 
 
 class UnknownName(InvalidInput):

@@ -41,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidInput, NotPositiveDefinite
+from .errors import InvalidInput, NotPositiveDefinite, finite_float
 from .geometry2d import Pose2D, wrap_angle
 
 __all__ = ["OdometryConfig", "OdometryStep", "Odometry", "INTEGRATIONS", "wheel_increments",
@@ -49,19 +49,6 @@ __all__ = ["OdometryConfig", "OdometryStep", "Odometry", "INTEGRATIONS", "wheel_
 
 INTEGRATIONS: tuple[str, ...] = ("arc_approx", "exact_arc")
 """Valid values of :attr:`OdometryConfig.integration`."""
-
-
-def _finite_float(name: str, value: object) -> float:
-    """``float(value)`` if it is a finite real number, else InvalidInput naming ``name``."""
-    if isinstance(value, bool):
-        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number")
-    try:
-        v = float(value)  # type: ignore[arg-type]
-    except (TypeError, ValueError):
-        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number") from None
-    if not math.isfinite(v):
-        raise InvalidInput(f"{name}={value!r} is invalid; valid: a finite number")
-    return v
 
 
 @dataclass(frozen=True)
@@ -315,9 +302,9 @@ class Odometry:
             InvalidInput: If the pose is not finite or the covariance invalid.
         """
         pose = pose or Pose2D()
-        x = _finite_float("pose.x", pose.x)
-        y = _finite_float("pose.y", pose.y)
-        th = _finite_float("pose.theta", pose.theta)
+        x = finite_float("pose.x", pose.x)
+        y = finite_float("pose.y", pose.y)
+        th = finite_float("pose.theta", pose.theta)
         if covariance is None:
             P = np.zeros((3, 3))
         else:
@@ -353,9 +340,9 @@ class Odometry:
                 ``reset_jump`` ("stamp"). The estimate is unchanged.
         """
         try:
-            t = _finite_float("stamp", stamp)
-            al = _finite_float("angle_left", angle_left)
-            ar = _finite_float("angle_right", angle_right)
+            t = finite_float("stamp", stamp)
+            al = finite_float("angle_left", angle_left)
+            ar = finite_float("angle_right", angle_right)
             last = self._last
             if last is not None:
                 dt = t - last[0]
