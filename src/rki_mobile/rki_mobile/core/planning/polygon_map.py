@@ -30,7 +30,7 @@ import numpy as np
 from rki_mobile.core.errors import InvalidInput
 
 __all__ = ["PolygonMap", "GrownMap", "point_segment_distance", "nearest_on_segments",
-           "points_in_polygon", "segments_min_distance", "polygon_problem"]
+           "points_in_polygon", "points_in_any_polygon", "segments_min_distance", "polygon_problem"]
 
 _EPS = 1e-9
 _CHUNK = 2_000_000  # elements per vectorised block
@@ -103,6 +103,19 @@ def points_in_polygon(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
             xc = x0 + (py - y0) * (x1 - x0) / (y1 - y0)
         inside[i:i + step] = (np.count_nonzero(cond & (px < xc), axis=1) % 2) == 1
     return inside
+
+
+def points_in_any_polygon(points: np.ndarray, polygons) -> np.ndarray:
+    """True where a point lies strictly inside one of ``polygons`` (bounding boxes first), shape (P,)."""
+    p = np.asarray(points, dtype=float).reshape(-1, 2)
+    hit = np.zeros(len(p), dtype=bool)
+    for poly in polygons:
+        lo, hi = poly.min(axis=0), poly.max(axis=0)
+        box = np.all((p > lo) & (p < hi), axis=1)
+        if np.any(box):
+            idx = np.nonzero(box)[0]
+            hit[idx] |= points_in_polygon(p[idx], poly)
+    return hit
 
 
 def segments_min_distance(a: np.ndarray, b: np.ndarray) -> float:
@@ -256,15 +269,7 @@ class GrownMap:
 
     def inside_any(self, points: np.ndarray) -> np.ndarray:
         """True where points lie strictly inside some grown polygon, shape (P,)."""
-        p = np.asarray(points, dtype=float).reshape(-1, 2)
-        hit = np.zeros(len(p), dtype=bool)
-        for poly in self.polygons:
-            lo, hi = poly.min(axis=0), poly.max(axis=0)
-            box = np.all((p > lo) & (p < hi), axis=1)
-            if np.any(box):
-                idx = np.nonzero(box)[0]
-                hit[idx] |= points_in_polygon(p[idx], poly)
-        return hit
+        return points_in_any_polygon(points, self.polygons)
 
 
 @dataclass(frozen=True)
@@ -357,15 +362,7 @@ class PolygonMap:
 
     def inside_obstacle(self, points: np.ndarray) -> np.ndarray:
         """True where points lie strictly inside an obstacle polygon, shape (P,)."""
-        p = np.asarray(points, dtype=float).reshape(-1, 2)
-        hit = np.zeros(len(p), dtype=bool)
-        for poly in self.obstacles:
-            lo, hi = poly.min(axis=0), poly.max(axis=0)
-            box = np.all((p > lo) & (p < hi), axis=1)
-            if np.any(box):
-                idx = np.nonzero(box)[0]
-                hit[idx] |= points_in_polygon(p[idx], poly)
-        return hit
+        return points_in_any_polygon(points, self.obstacles)
 
     def signed_clearance(self, points: np.ndarray) -> np.ndarray:
         """Distance to the boundary of H, negative inside H (obstacles, outside bounds), (P,) [m].
