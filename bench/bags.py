@@ -1,9 +1,10 @@
 """Benchmark of the bag tools: recording throughput without drops, and reading throughput.
 
-Record: bag_recorder_node runs in its own process, recording one topic of
-std_msgs/Int64 (subscription history ``queue_depth`` 10000, env
-RKI_BENCH_QUEUE_DEPTH; 0 = keep all). ``--publishers`` processes (default 2)
-wait until the recorder has subscribed, then each publishes ``--messages``
+Record: bag_recorder_node runs in its own process with its default
+parameters (subscription history ``queue_depth`` 10000; env
+RKI_BENCH_QUEUE_DEPTH sets another, 0 = keep all), recording one topic of
+std_msgs/Int64. ``--publishers`` processes (default 2) wait until the
+recorder has subscribed, then each publishes ``--messages``
 messages as fast as it can: raw CDR bytes carrying the publisher's number and
 a sequence number, reliable, history deep enough for the whole run, so a slow
 recorder shows as drops, not as a blocked publisher. Each publisher waits until
@@ -47,7 +48,7 @@ from datetime import datetime, timezone
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-QUEUE_DEPTH = int(os.environ.get("RKI_BENCH_QUEUE_DEPTH", "10000"))
+QUEUE_DEPTH = os.environ.get("RKI_BENCH_QUEUE_DEPTH")   # None: the recorder's default
 TARGETS = {"record_msgs_per_s": 20000.0, "record_drops": 0, "read_msgs_per_s": 50000.0}
 
 PUBLISHER = r"""
@@ -116,7 +117,8 @@ def record_run(n: int, publishers: int, domain: int, out: Path, pinned: bool = F
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     rec = subprocess.Popen((["taskset", "-c", "0"] if pinned else []) + [
         sys.executable, "-m", "rki_sim_bridge.nodes.bag_recorder_node", "--ros-args", "-p", f"output:={out}",
-        "-p", "topics:=[/bench]", "-p", f"queue_depth:={QUEUE_DEPTH}", "--log-level", "warn"],
+        "-p", "topics:=[/bench]", *(["-p", f"queue_depth:={QUEUE_DEPTH}"] if QUEUE_DEPTH else []),
+        "--log-level", "warn"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     time.sleep(1.0)  # let the recorder start before the load
     cpu0, wall0 = cpu_seconds(rec.pid), time.monotonic()
@@ -204,7 +206,8 @@ def main() -> int:
         "meta": {"date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "python": platform.python_version(),
                  "messages_per_publisher": args.messages, "publishers": args.publishers, "runs": args.runs,
                  "single_runs": args.single_runs, "message": "std_msgs/msg/Int64 (12 B CDR)",
-                 "queue_depth": QUEUE_DEPTH, "cpus": os.cpu_count(),
+                 "queue_depth": int(QUEUE_DEPTH) if QUEUE_DEPTH else "the recorder's default",
+                 "cpus": os.cpu_count(),
                  "compared": f"bag_recorder_node (own process, EventsExecutor, raw subscription) recording "
                              f"{args.publishers} reliable publishers (history = whole run, wait_for_all_acked) "
                              "publishing raw bytes as fast as they can, no process pinned; "

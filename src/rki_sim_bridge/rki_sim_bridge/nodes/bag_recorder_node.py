@@ -40,9 +40,11 @@ PARAMS = [
           "recording all topics; '' excludes nothing. An invalid expression stops start-up.", read_only=True),
     Param("discovery_period", 0.5, "Period of looking for new topics and publishers [s, wall clock].", 0.05, 60.0,
           read_only=True),
-    Param("queue_depth", 1000, "History depth of each subscription [messages]: how far storing may lag behind "
+    Param("queue_depth", 10000, "History depth of each subscription [messages]: how far storing may lag behind "
           "a burst before messages are lost; 0 keeps all (reliable publishers are then slowed down instead of "
-          "losing messages, at the cost of memory).", 0, 1000000, read_only=True),
+          "losing messages, at the cost of memory). Too small a depth is worse than slow: with 1000, two "
+          "reliable publishers bursting 120,000 small messages (bench bags) stalled to about 2k msg/s and half "
+          "the messages never arrived.", 0, 1000000, read_only=True),
     Param("max_bag_size", 0, "Start a new file when the current one holds this many bytes of messages [B]; "
           "0 = never split by size.", 0, 2 ** 62, read_only=True),
     Param("max_bag_duration", 0.0, "Start a new file when the current one spans this much receive time [s] "
