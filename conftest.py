@@ -81,8 +81,13 @@ def launched(ros_domain, tmp_path) -> Iterator[Callable]:
     """Return ``start(launch_yaml_text_or_path)``: run rki_launch on it in its own process for the test.
 
     The set is stopped with SIGINT at the end of the test and its output printed (shown on failure).
+    A node whose executable is not on PATH fails the test at once, naming it (run the tests with
+    ./test.sh, which puts the workspace's executables on PATH), instead of a timeout later.
     """
+    import shutil
     import subprocess
+
+    import yaml
 
     procs = []
 
@@ -90,6 +95,12 @@ def launched(ros_domain, tmp_path) -> Iterator[Callable]:
         path = Path(launch) if isinstance(launch, Path) else tmp_path / f"set{len(procs)}.yaml"
         if not isinstance(launch, Path):
             path.write_text(launch)
+        spec = yaml.safe_load(path.read_text()) or {}
+        missing = sorted({n["executable"] for n in spec.get("nodes", []) if isinstance(n, dict)
+                          and n.get("executable") and shutil.which(n["executable"]) is None})
+        if missing:
+            pytest.fail(f"executables not on PATH: {', '.join(missing)} (run the tests with ./test.sh, or "
+                        "source scripts/env.sh first)")
         proc = subprocess.Popen([sys.executable, "-m", "rki_sim_bridge.launcher", str(path)],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         procs.append(proc)
