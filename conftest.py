@@ -84,10 +84,9 @@ def launched(ros_domain, tmp_path) -> Iterator[Callable]:
     A node whose executable is not on PATH fails the test at once, naming it (run the tests with
     ./test.sh, which puts the workspace's executables on PATH), instead of a timeout later.
     """
-    import shutil
     import subprocess
 
-    import yaml
+    from rki_sim_bridge.launcher import LaunchError, find_executable, load_launch_file
 
     procs = []
 
@@ -95,11 +94,13 @@ def launched(ros_domain, tmp_path) -> Iterator[Callable]:
         path = Path(launch) if isinstance(launch, Path) else tmp_path / f"set{len(procs)}.yaml"
         if not isinstance(launch, Path):
             path.write_text(launch)
-        spec = yaml.safe_load(path.read_text()) or {}
-        missing = sorted({n["executable"] for n in spec.get("nodes", []) if isinstance(n, dict)
-                          and n.get("executable") and shutil.which(n["executable"]) is None})
+        try:
+            specs = load_launch_file(path)
+        except LaunchError:
+            specs = []   # a malformed file is the launcher's to report
+        missing = sorted({s.executable for s in specs if find_executable(s.executable) is None})
         if missing:
-            pytest.fail(f"executables not on PATH: {', '.join(missing)} (run the tests with ./test.sh, or "
+            pytest.fail(f"executables not found: {', '.join(missing)} (run the tests with ./test.sh, or "
                         "source scripts/env.sh first)")
         proc = subprocess.Popen([sys.executable, "-m", "rki_sim_bridge.launcher", str(path)],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)

@@ -102,6 +102,12 @@ def writer_reference(n: int) -> float:
         return n / (time.perf_counter() - t0)
 
 
+def recorder_default(name: str):
+    """A parameter default of bag_recorder_node (what the bench runs with unless told otherwise)."""
+    from rki_sim_bridge.nodes.bag_recorder_node import PARAMS
+    return next(p.default for p in PARAMS if p.name == name)
+
+
 def cpu_seconds(pid: int) -> float:
     """User + system CPU time of a process so far [s] (/proc/PID/stat)."""
     fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
@@ -121,7 +127,7 @@ def record_run(n: int, publishers: int, domain: int, out: Path, pinned: bool = F
         "--log-level", "warn"],
         env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     time.sleep(1.0)  # let the recorder start before the load
-    cpu0, wall0 = cpu_seconds(rec.pid), time.monotonic()
+    cpu0 = cpu_seconds(rec.pid)
     pubs = [subprocess.Popen((["taskset", "-c", "1"] if pinned else []) + [sys.executable, "-c", PUBLISHER, str(n), str(k)],
                              env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
             for k in range(publishers)]
@@ -138,12 +144,13 @@ def record_run(n: int, publishers: int, domain: int, out: Path, pinned: bool = F
     span = (times[-1] - times[0]) * 1e-9 if len(times) > 1 else float("nan")
     in_order = all(sorted(v for v in values if v // 10**9 == k) == [v for v in values if v // 10**9 == k]
                    for k in range(publishers))
-    # the recorder's CPU from its start-up to the last publisher's exit, over the receive span only
+    # the recorder's CPU from 1 s after its start to the last publisher's exit (which includes the publishers'
+    # start-up and acknowledgement waits) over the receive span only: an upper bound of its share while recording
     busy = (cpu1 - cpu0) / max(span, 1e-9)
     return {"published": n * publishers, "recorded": len(times), "drops": n * publishers - len(set(values)),
             "in_order": in_order, "msgs_per_s": (len(times) - 1) / span,
             "offered_msgs_per_s": sum(float(o[0].split()[0]) for o in outs),
-            "recorder_cpu_share": busy, "wall_s": time.monotonic() - wall0,
+            "recorder_cpu_share": busy,
             "publisher": [o[0].strip().split(" ", 1)[1] for o in outs]}
 
 
@@ -206,7 +213,7 @@ def main() -> int:
         "meta": {"date": datetime.now(timezone.utc).isoformat(timespec="seconds"), "python": platform.python_version(),
                  "messages_per_publisher": args.messages, "publishers": args.publishers, "runs": args.runs,
                  "single_runs": args.single_runs, "message": "std_msgs/msg/Int64 (12 B CDR)",
-                 "queue_depth": int(QUEUE_DEPTH) if QUEUE_DEPTH else "the recorder's default",
+                 "queue_depth": int(QUEUE_DEPTH) if QUEUE_DEPTH else recorder_default("queue_depth"),
                  "cpus": os.cpu_count(),
                  "compared": f"bag_recorder_node (own process, EventsExecutor, raw subscription) recording "
                              f"{args.publishers} reliable publishers (history = whole run, wait_for_all_acked) "
@@ -215,7 +222,8 @@ def main() -> int:
                              "reference: BagWriter.write alone",
                  "offered": "sum of the publishers' own publish rates (each over its publish loop)",
                  "recorder_cpu_share": "recorder CPU seconds from before the load to the last publisher's exit, "
-                                       "divided by the bag's receive span (1.0 = one core busy)",
+                                       "divided by the bag's receive span (1.0 = one core busy); an upper "
+                                       "bound, the window is longer than the span",
                  "publisher": [r["publisher"] for r in runs], "single_publisher": [r["publisher"] for r in single]},
     }
     out = ROOT / "bench" / "results" / "bags.json"

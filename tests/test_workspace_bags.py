@@ -7,9 +7,11 @@ was recorded.
 """
 from __future__ import annotations
 
+import queue
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -51,15 +53,25 @@ def sim_bag(tmp_path_factory, ros_domain_module) -> Path:
     out = tmp_path_factory.mktemp("bags") / "sim_run"
     sim = start("mobile_sim_node", "-p", "speed_factor:=5.0")
     rec = start("bag_recorder_node", "-p", f"output:={out}", "-p", "use_sim_time:=true")
-    lines = []
+    lines: queue.Queue = queue.Queue()   # the recorder's output, read on a thread so that waiting can time out
+    reader = threading.Thread(target=lambda: [lines.put(x) for x in iter(rec.stdout.readline, "")], daemon=True)
+    reader.start()
+    seen = []
     deadline = time.monotonic() + 60.0   # a loaded machine starts the two processes slowly
     while time.monotonic() < deadline and rec.poll() is None:
-        lines.append(rec.stdout.readline())
-        if "recording '/world_map_markers'" in lines[-1]:   # the last of the simulator's topics, alphabetically
+        try:
+            seen.append(lines.get(timeout=0.5))
+        except queue.Empty:
+            continue
+        if "recording '/world_map_markers'" in seen[-1]:   # the last of the simulator's topics, alphabetically
             break
     time.sleep(3.0)
-    code, log = stop(rec)
-    log = "".join(lines) + log
+    rec.send_signal(signal.SIGINT)
+    code = rec.wait(timeout=30)
+    reader.join(timeout=5)
+    while not lines.empty():
+        seen.append(lines.get())
+    log = "".join(seen)
     stop(sim)
     assert code == 0, log
     assert "messages on" in log, log  # the summary table

@@ -9,11 +9,12 @@ from pathlib import Path
 import pytest
 
 from rki_sim_bridge.bags import Bag
+from rki_sim_bridge.golden import COVERAGE_BOX, COVERAGE_START
 
 pytestmark = pytest.mark.ros
 REPO = Path(__file__).resolve().parents[1]
 LAUNCH = REPO / "src" / "rki_sim_bridge" / "launch" / "coverage_demo.yaml"
-START = "[11.0, 1.2, 1.5707963267948966]"
+START = str(COVERAGE_START)   # the golden coverage bag's start and unmapped box
 
 
 def test_storeroom_is_covered_around_an_unmapped_box(ros_domain, tmp_path):
@@ -24,7 +25,7 @@ def test_storeroom_is_covered_around_an_unmapped_box(ros_domain, tmp_path):
          "--set", f"recorder.output={bag_dir}", "--set", f"coverage_demo.summary_file={summary}",
          "--set", "coverage_demo.region=Storeroom", "--set", "mobile_sim.speed_factor=3.0",
          "--set", f"mobile_sim.start_pose={START}", "--set", f"fusion.initial_pose={START}",
-         "--set", "mobile_sim.extra_obstacles=[0.0, 12.55, 5.55, 12.95, 5.95]"],
+         "--set", f"mobile_sim.extra_obstacles={COVERAGE_BOX}"],
         cwd=REPO, capture_output=True, text=True, timeout=600)
     out = proc.stdout + proc.stderr
     assert proc.returncode == 0, out[-4000:]

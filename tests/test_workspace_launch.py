@@ -139,6 +139,8 @@ nodes:
     ("nodes:\n  - {name: a, executable: topology_node, colour: red}", r"nodes\[0\]: unknown key"),
     ("nodes:\n  - {name: a, executable: topology_node}\n  - {name: a, executable: topology_node}", "duplicate"),
     ("nodes:\n  - {name: a, executable: no_such_node}", "executable 'no_such_node' not found"),
+    ("nodes:\n  - {name: a, executable: topology_node, stop_timeout: -1}", r"\(a\): 'stop_timeout' must be"),
+    ("nodes:\n  - {name: a, executable: topology_node, stop_timeout: .nan}", r"\(a\): 'stop_timeout' must be"),
 ])
 def test_malformed_launch_file_exits_2_naming_the_entry(ros_domain, tmp_path, body, message):
     """A broken launch file is refused with exit code 2 and a message naming file and entry."""

@@ -20,6 +20,7 @@ nodes:
   - name: recorder
     package: rki_sim_bridge
     executable: bag_recorder_node
+    stop_timeout: 35   # closing a large bag may take longer than --stop-timeout
     parameters:
       output: build/demo/arm_demo_%Y%m%d-%H%M%S/bag
       topics: [/joint_states, /joint_trajectory, /axis_control_state, /current_command, /effort_command]

@@ -80,6 +80,7 @@ nodes:
   - name: recorder
     package: rki_sim_bridge
     executable: bag_recorder_node
+    stop_timeout: 35   # closing a large bag may take longer than --stop-timeout
     parameters:
       output: build/demo/cell_zones_%Y%m%d-%H%M%S/bag   # relative to where the launcher runs
       topics: [/safety_state, /safety_sensors, /safe_job_state, /person, /axis_control_state, /cell_map]

@@ -30,6 +30,7 @@ nodes:
       use_sim_time: true   # its 20 Hz drive loop runs in simulated time, at any speed factor
   - name: recorder
     executable: bag_recorder_node
+    stop_timeout: 35   # closing a large bag may take longer than --stop-timeout
     parameters:
       output: build/demo/coverage_demo_%Y%m%d-%H%M%S/bag
   - name: coverage_demo

@@ -29,6 +29,7 @@ nodes:
     executable: navigator_node
   - name: recorder
     executable: bag_recorder_node
+    stop_timeout: 35   # closing a large bag may take longer than --stop-timeout
     parameters:
       output: build/demo/mobile_demo_%Y%m%d-%H%M%S/bag
   - name: mobile_demo

@@ -36,7 +36,8 @@ def _yaw(q) -> float:
 
 
 def read_series(bag: Bag, progress=None) -> dict[str, list[tuple[float, ...]]]:
-    """(t [s], x, y, yaw) per pose topic and (t, deviation [m]) for the arm, from the bag."""
+    """From the bag: (t [s], x, y, yaw) per pose topic, (t, deviation [m]) for the arm and
+    (t, region, cells covered, cells reachable) for a coverage run."""
     wanted = [t for t in (*COLORS, "/axis_control_state", "/coverage_progress") if t in bag.topics]
     total = sum(bag.topics[t].message_count for t in wanted) or 1
     out: dict[str, list[tuple[float, ...]]] = {t: [] for t in wanted}
@@ -46,7 +47,7 @@ def read_series(bag: Bag, progress=None) -> dict[str, list[tuple[float, ...]]]:
         if raw.topic == "/axis_control_state":
             out[raw.topic].append((t, float(m.tool_deviation)))
         elif raw.topic == "/coverage_progress":
-            out[raw.topic].append((t, m.region, int(m.cells_covered), int(m.cells_reachable), int(m.state)))
+            out[raw.topic].append((t, m.region, int(m.cells_covered), int(m.cells_reachable)))
         else:
             p = m.pose.pose
             out[raw.topic].append((t, p.position.x, p.position.y, _yaw(p.orientation)))
@@ -99,7 +100,7 @@ def coverage_png(series: dict, path: Path) -> dict | None:
     """
     by_region: dict[str, list[tuple[float, float]]] = {}
     last: dict[str, tuple[int, int]] = {}
-    for t, region, covered, reachable, _state in series.get("/coverage_progress", []):
+    for t, region, covered, reachable in series.get("/coverage_progress", []):
         if reachable > 0:
             by_region.setdefault(region, []).append((t, covered / reachable))
             last[region] = (covered, reachable)

@@ -33,9 +33,10 @@ MOBILE_TOPICS = ["/joint_states", "/imu", "/landmarks", "/floor", "/scan", "/gro
                  "/world_map", "/scan_lines", "/line_map", "/line_topology"]
 COVERAGE_TOPICS = ["/world_map", "/floor", "/pose", "/scan", "/ground_truth", "/cmd_vel", "/coverage_path",
                    "/coverage_progress"]
-#: The storeroom of the coverage world with a box that is not on its map (as tests/test_workspace_coverage_demo.py).
+#: The storeroom of the coverage world with a box that is not on its map (also used by the coverage demo test).
 COVERAGE_START = [11.0, 1.2, 1.5707963267948966]
 COVERAGE_BOX = [0.0, 12.55, 5.55, 12.95, 5.95]
+RECORDER_STOP_S = 35.0   # the recorder's stop_timeout: closing the bag may take longer than the launcher's default
 ARM_TOPICS = ["/joint_states", "/joint_trajectory", "/current_command", "/axis_control_state"]
 
 
@@ -48,7 +49,7 @@ def mobile_tour_set(out: Path) -> dict:
          "parameters": {"use_sim_time": True, "landmark_file": str(WORLD), "initial_pose": [9.0, 3.0, 1.5707963267948966],
                         "initial_floor": 2}},
         {"name": "line_map", "executable": "line_map_node", "parameters": {"use_sim_time": True}},
-        {"name": "recorder", "executable": "bag_recorder_node",
+        {"name": "recorder", "executable": "bag_recorder_node", "stop_timeout": RECORDER_STOP_S,
          "parameters": {"output": str(out), "topics": MOBILE_TOPICS, "use_sim_time": True, "compression": "zstd"}},
         {"name": "tour_driver", "executable": "tour_driver_node",
          "parameters": {"waypoints": TOUR, "speed": 0.4, "use_sim_time": True}},
@@ -59,7 +60,7 @@ def arm_set(out: Path) -> dict:
     """Arm simulator (lockstep), trajectory with the lecture path, axis control with feedforward, recorder."""
     q0 = [0.0, 0.3490658503988659, 0.17453292519943295, 0.0, 1.0471975511965976, 0.0]
     return {"nodes": [
-        {"name": "recorder", "executable": "bag_recorder_node",
+        {"name": "recorder", "executable": "bag_recorder_node", "stop_timeout": RECORDER_STOP_S,
          "parameters": {"output": str(out), "topics": ARM_TOPICS, "use_sim_time": True, "compression": "zstd",
                         "queue_depth": 0}},
         {"name": "arm_sim", "executable": "arm_sim_node", "parameters": {"robot": "kr160", "q0": q0, "sim.seed": 3}},
@@ -101,7 +102,8 @@ def record(name: str, out_dir: Path) -> int:
             return proc.wait()
         finally:
             signal.signal(signal.SIGINT, previous)
-            if readme is not None and out.exists():   # the bag's README stays (update its figures by hand)
+            if readme is not None:   # the bag's README stays (update its figures by hand), even if recording failed
+                out.mkdir(parents=True, exist_ok=True)
                 (out / "README.md").write_text(readme)
 
 

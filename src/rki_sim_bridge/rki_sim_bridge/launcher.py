@@ -12,15 +12,17 @@ and remappings::
         param_files: [my.yaml]      # optional, relative to the launch file
         remappings: {topo_graph: graph}          # optional, from: to
         env: {RCUTILS_LOGGING_SEVERITY: DEBUG}   # optional, extra environment
+        stop_timeout: 35            # optional, this node's wait after SIGINT if longer than --stop-timeout [s]
 
 By default every node runs in its own process; its output lines are prefixed
 with its name. Ctrl-C (SIGINT) or SIGTERM stops all of them. When one node
 exits, the others are stopped too; the set exits non-zero, naming the node,
 if that node failed (non-zero code or killed by a signal), and with 0 if it
 ended normally (a one-shot client that did its job). A node still running
-``--stop-timeout`` seconds after SIGINT is sent SIGUSR1 (an rki node then
+``--stop-timeout`` seconds (or its own longer ``stop_timeout``, e.g. the
+recorder closing a large bag) after SIGINT is sent SIGUSR1 (an rki node then
 prints every thread's stack), then SIGTERM, and 2 s later SIGKILL; the set
-then exits 1. ``--single-process``
+then exits 1, as it does when a node exits non-zero while stopping. ``--single-process``
 runs the whole set in this process on the EventsExecutor instead.
 """
 from __future__ import annotations
@@ -58,6 +60,7 @@ class NodeSpec:
     param_files: tuple[str, ...] = ()
     remappings: dict[str, str] = field(default_factory=dict)
     env: dict[str, str] = field(default_factory=dict)
+    stop_timeout: float = 0.0   # own wait after SIGINT [s]; the launcher waits max(this, --stop-timeout)
 
     def ros_args(self, params_file: str | None) -> list[str]:
         """Return the ``--ros-args`` part of the command line for this node."""
@@ -73,7 +76,8 @@ class NodeSpec:
         return args
 
 
-_KEYS = {"name", "executable", "package", "namespace", "parameters", "param_files", "remappings", "env"}
+_KEYS = {"name", "executable", "package", "namespace", "parameters", "param_files", "remappings", "env",
+         "stop_timeout"}
 
 
 def load_launch_file(path: str | Path, overrides: dict[str, dict[str, Any]] | None = None) -> list[NodeSpec]:
@@ -114,12 +118,16 @@ def load_launch_file(path: str | Path, overrides: dict[str, dict[str, Any]] | No
             if not fp.is_file():
                 raise LaunchError(f"{where} ({entry['name']}): parameter file '{fp}' does not exist")
             resolved.append(str(fp))
+        stop_timeout = entry.get("stop_timeout", 0.0)
+        if (isinstance(stop_timeout, bool) or not isinstance(stop_timeout, (int, float))
+                or not 0 <= stop_timeout < 3600):
+            raise LaunchError(f"{where} ({entry['name']}): 'stop_timeout' must be a number of seconds in [0, 3600)")
         params = dict(entry.get("parameters", {}))
         params.update((overrides or {}).get(entry["name"], {}))
         specs.append(NodeSpec(entry["name"], entry["executable"], str(entry.get("package", "")),
                               str(entry.get("namespace", "")), params, tuple(resolved),
                               {str(k): str(v) for k, v in entry.get("remappings", {}).items()},
-                              {str(k): str(v) for k, v in entry.get("env", {}).items()}))
+                              {str(k): str(v) for k, v in entry.get("env", {}).items()}, float(stop_timeout)))
     names = [s.name for s in specs]
     dupes = sorted({n for n in names if names.count(n) > 1})
     if dupes:
@@ -133,6 +141,11 @@ def _write_params(spec: NodeSpec, folder: str) -> str | None:
     file = Path(folder) / f"{spec.name}.params.yaml"
     file.write_text(yaml.safe_dump({"/**": {"ros__parameters": spec.parameters}}))
     return str(file)
+
+
+def find_executable(name: str) -> str | None:
+    """Path of a node executable: on PATH, else next to this interpreter (the venv's bin); None if neither."""
+    return shutil.which(name) or shutil.which(name, path=str(Path(sys.executable).parent))
 
 
 def _describe_exit(code: int) -> str:
@@ -170,15 +183,13 @@ class ProcessSet:
 
     def start(self) -> None:
         """Start every node; raise LaunchError if an executable cannot be found."""
+        exes = {spec.name: find_executable(spec.executable) for spec in self.specs}
         for spec in self.specs:
-            exe = shutil.which(spec.executable) or shutil.which(spec.executable,
-                                                               path=str(Path(sys.executable).parent))
-            if exe is None:
+            if exes[spec.name] is None:
                 raise LaunchError(f"node '{spec.name}': executable '{spec.executable}' not found on PATH "
                                   f"(is the workspace set up? run ./run.sh or scripts/setup.sh)")
         for spec in self.specs:
-            exe = shutil.which(spec.executable) or shutil.which(spec.executable,
-                                                               path=str(Path(sys.executable).parent))
+            exe = exes[spec.name]
             env = dict(os.environ, PYTHONUNBUFFERED="1", RCUTILS_COLORIZED_OUTPUT="0", **spec.env)
             cmd = [exe, *spec.ros_args(_write_params(spec, self._tmp.name))]
             proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, env=env,
@@ -217,33 +228,51 @@ class ProcessSet:
         return max(code, self.stop())
 
     def stop(self) -> int:
-        """Stop every running node: SIGINT, then SIGTERM, then SIGKILL; return 1 if one had to be forced."""
-        forced = 0
+        """Stop every running node: SIGINT, then SIGTERM, then SIGKILL.
+
+        Each node gets ``max(--stop-timeout, its stop_timeout)`` after SIGINT, then
+        SIGUSR1 (rki nodes print their threads' stacks) and SIGTERM, and 2 s later
+        SIGKILL. Returns 1 if a node had to be forced or exited non-zero while stopping.
+        """
+        failed = 0
+        specs = {s.name: s for s in self.specs}
         running = {n: p for n, p in self.procs.items() if p.poll() is None}
         for p in running.values():
             _signal(p, signal.SIGINT)
-        sent = "SIGINT"
-        for sig, wait in ((signal.SIGTERM, self.stop_timeout), (signal.SIGKILL, 2.0)):
-            t_end = time.monotonic() + wait
-            while time.monotonic() < t_end and any(p.poll() is None for p in running.values()):
-                time.sleep(0.02)
-            for name, p in running.items():
-                if p.poll() is None:
-                    self.log(f"node '{name}' did not stop after {sent}; sending {sig.name}")
-                    if sig == signal.SIGTERM:  # rki nodes print their threads' stacks on SIGUSR1
-                        _signal(p, signal.SIGUSR1)
-                        time.sleep(0.2)
-                    _signal(p, sig)
-                    forced = 1
-            sent = sig.name
+        t0 = time.monotonic()
+        deadline = {n: t0 + max(self.stop_timeout, specs[n].stop_timeout) for n in running}
+        termed: dict[str, float] = {}   # name -> when SIGTERM was sent
+        killed: set[str] = set()
+        while True:
+            alive = [n for n, p in running.items() if p.poll() is None]
+            if not alive:
+                break
+            now = time.monotonic()
+            late = [n for n in alive if n not in termed and now >= deadline[n]]
+            for n in late:
+                self.log(f"node '{n}' did not stop after SIGINT; sending SIGTERM")
+                _signal(running[n], signal.SIGUSR1)
+            if late:
+                time.sleep(0.2)       # the stacks are printed before SIGTERM ends the node
+                for n in late:
+                    _signal(running[n], signal.SIGTERM)
+                    termed[n] = time.monotonic()
+                failed = 1
+            for n in alive:
+                if n in termed and n not in killed and now - termed[n] >= 2.0:
+                    self.log(f"node '{n}' did not stop after SIGTERM; sending SIGKILL")
+                    _signal(running[n], signal.SIGKILL)
+                    killed.add(n)
+            time.sleep(0.02)
         for name, p in running.items():
             rc = p.wait()
             if rc not in (0, -signal.SIGINT, -signal.SIGTERM, -signal.SIGKILL):
                 self.log(f"node '{name}' {_describe_exit(rc)} while stopping")
+                failed = 1
         for t in self._threads:
             t.join(timeout=1.0)
         self._tmp.cleanup()
-        return forced
+        return failed
 
 
 def _die_with_parent() -> None:

@@ -171,3 +171,17 @@ def test_config_yaml_matches_the_declared_parameters(rclpy_context):
     assert config.read_text() == config_yaml(), "regenerate: python -m rki_sim_bridge.sim_params yaml"
     assert markdown_table() in (pkg / "README.md").read_text(), \
         "regenerate the README table: python -m rki_sim_bridge.sim_params markdown"
+
+
+def test_start_delay_holds_the_clock_then_the_simulation_advances(rclpy_context, spin_until):
+    """With start_delay the simulator publishes no /clock until the delay is over, then advances."""
+    sim = MobileSimNode(context=rclpy_context, parameter_overrides=[
+        Parameter("start_delay", value=0.6), Parameter("speed_factor", value=5.0)])
+    rec = Recorder(rclpy_context)
+    assert sim._timer is None and sim._delay_timer is not None
+    spin_until([sim, rec.node], lambda: False, 0.4)
+    assert rec.got["clock"] == [] and sim.sim.time == 0.0
+    assert spin_until([sim, rec.node], lambda: len(rec.got["clock"]) > 5, 5.0)
+    assert sim._delay_timer is None and sim.sim.time > 0.0
+    sim.destroy_node()
+    rec.node.destroy_node()

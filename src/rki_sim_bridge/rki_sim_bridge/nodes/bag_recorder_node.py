@@ -42,9 +42,8 @@ PARAMS = [
           read_only=True),
     Param("queue_depth", 10000, "History depth of each subscription [messages]: how far storing may lag behind "
           "a burst before messages are lost; 0 keeps all (reliable publishers are then slowed down instead of "
-          "losing messages, at the cost of memory). Too small a depth is worse than slow: with 1000, two "
-          "reliable publishers bursting 120,000 small messages (bench bags) stalled to about 2k msg/s and half "
-          "the messages never arrived.", 0, 1000000, read_only=True),
+          "losing messages, at the cost of memory). A burst beyond the depth makes reliable delivery stall and "
+          "lose messages (see the README's bench figures).", 0, 1000000, read_only=True),
     Param("max_bag_size", 0, "Start a new file when the current one holds this many bytes of messages [B]; "
           "0 = never split by size.", 0, 2 ** 62, read_only=True),
     Param("max_bag_duration", 0.0, "Start a new file when the current one spans this much receive time [s] "
@@ -102,7 +101,7 @@ class TopicSelection:
     """Which topics a node takes (recorder, live view): the listed ones, or all but those ``exclude`` matches.
 
     Args:
-        node: The node (resolves the listed names in its namespace).
+        node: The node (resolves the listed names in its namespace; its graph is searched).
         topics: Topic names; empty entries are ignored, none listed means all.
         exclude: Regular expression of topics left out when taking all ("" excludes nothing).
 
@@ -115,6 +114,7 @@ class TopicSelection:
             self.exclude = re.compile(exclude) if exclude else None
         except re.error as exc:
             raise ValueError(f"parameter 'exclude' = '{exclude}' is not a regular expression: {exc}") from exc
+        self._node = node
         listed = [t for t in topics if t.strip()]
         self.wanted = {node.resolve_topic_name(t) for t in listed} if listed else None
 
@@ -126,13 +126,13 @@ class TopicSelection:
     def describe(self) -> str:
         return "all topics" if self.wanted is None else str(sorted(self.wanted))
 
-    def new_topics(self, node: Node, known) -> list[tuple[str, str, list]]:
+    def new_topics(self, known) -> list[tuple[str, str, list]]:
         """(topic, type, publisher infos) of every wanted topic not in ``known`` that has a publisher.
 
         A topic with only subscribers so far is left for later (its publishers' QoS is not known
         yet); of several types the first is taken, with a warning.
         """
-        out = []
+        node, out = self._node, []
         for topic, types in node.get_topic_names_and_types():
             if topic in known or not self(topic):
                 continue
@@ -181,7 +181,7 @@ class BagRecorderNode(Node):
     # ------------------------------------------------------------------ discovery
     def discover(self) -> None:
         """Subscribe to every wanted topic that has a publisher and is not subscribed yet."""
-        for topic, msgtype, infos in self._select.new_topics(self, self._subs.keys() | self._skipped.keys()):
+        for topic, msgtype, infos in self._select.new_topics(self._subs.keys() | self._skipped.keys()):
             self._subscribe(topic, msgtype, infos)
 
     def _subscribe(self, topic: str, msgtype: str, infos: list) -> None:

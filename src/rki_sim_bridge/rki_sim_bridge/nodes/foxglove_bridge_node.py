@@ -169,7 +169,7 @@ class FoxgloveBridgeNode(Node):
         """Offer every wanted topic that has a publisher; withdraw offered topics without publishers."""
         for name in [n for n in self._topics if self.count_publishers(n) == 0]:
             self._withdraw(name)
-        for topic, msgtype, infos in self._select.new_topics(self, self._topics.keys() | self._skipped.keys()):
+        for topic, msgtype, infos in self._select.new_topics(self._topics.keys() | self._skipped.keys()):
             self._offer(topic, msgtype, infos)
 
     def _offer(self, topic: str, msgtype: str, infos: list) -> None:

@@ -17,6 +17,7 @@ import time
 from geometry_msgs.msg import Twist
 from nav_msgs.msg import Odometry
 from rclpy._rclpy_pybind11 import RCLError
+from rclpy.clock import Clock as RosClock, ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, qos_profile_sensor_data
 from rki_msgs.msg import BumperState, LandmarkArray, PolygonMap, RangeRing
@@ -115,10 +116,14 @@ class MobileSimNode(Node):
         self._floor = None
         self._region = None
         self._publish_place()
-        self._wall0 = time.monotonic() + p["start_delay"]
-        self._sim0 = self.sim.time
+        self._wall0, self._sim0 = time.monotonic(), self.sim.time
         self._timer = None
-        self._arm_timer()
+        self._delay_timer = None
+        if p["start_delay"] > 0.0:   # a one-shot wall-clock timer starts the pacing
+            self._delay_timer = self.create_timer(p["start_delay"], self._start,
+                                                  clock=RosClock(clock_type=ClockType.STEADY_TIME))
+        else:
+            self._arm_timer()
         pose = self.sim.pose
         self.get_logger().info(
             f"world '{self.world.name}' ({len(self.world.regions)} regions, {len(self.world.doors)} doors), "
@@ -126,6 +131,13 @@ class MobileSimNode(Node):
             f"seed {self.config.seed}, speed factor {p['speed_factor'] or 'max'}")
 
     # ------------------------------------------------------------------ pacing
+    def _start(self) -> None:
+        """End of start_delay: the simulation starts to advance from now."""
+        self.destroy_timer(self._delay_timer)
+        self._delay_timer = None
+        self._wall0, self._sim0 = time.monotonic(), self.sim.time
+        self._arm_timer()
+
     def _arm_timer(self) -> None:
         if self._timer is not None:
             self.destroy_timer(self._timer)
@@ -136,14 +148,12 @@ class MobileSimNode(Node):
         from rcl_interfaces.msg import SetParametersResult
         for q in params:
             self.params[q.name] = q.value
-            if q.name == "speed_factor":
-                self._wall0, self._sim0 = max(time.monotonic(), self._wall0), self.sim.time   # start_delay still holds
+            if q.name == "speed_factor" and self._delay_timer is None:   # during start_delay: _start arms it
+                self._wall0, self._sim0 = time.monotonic(), self.sim.time
                 self._arm_timer()
         return SetParametersResult(successful=True)
 
     def _on_timer(self) -> None:
-        if time.monotonic() < self._wall0:   # start_delay not over
-            return
         speed = self.params["speed_factor"]
         if speed == 0.0:
             dt = self.params["fast_chunk"]
