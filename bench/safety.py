@@ -42,7 +42,8 @@ from rki_manipulator.core.safety import (  # noqa: E402
     TimeScaledTrajectory,
 )
 from rki_manipulator.core.safety_zones import JobMode, SafeJob, Station, ZoneLayout, arm_half_width  # noqa: E402
-from rki_manipulator.core.trajectory import JointTrajectory, cartesian_to_joint, lecture_test_path, smooth_timing  # noqa: E402
+from rki_manipulator.core.trajectory import (JointTrajectory, cartesian_to_joint, closed_cycle,  # noqa: E402
+                                             lecture_test_path, smooth_timing)
 from rki_sim_bridge.arm_core.arm_sim import ArmSim, ArmSimConfig  # noqa: E402
 from rki_sim_bridge.arm_core.cell import PersonModel, RobotCell, SensorFault, Waypoint, build_cell  # noqa: E402
 
@@ -88,18 +89,6 @@ class Scenario:
 
     def estop_pressed(self, t: float) -> bool:
         return any(a <= t < b for a, b in self.estop)
-
-
-def closed_cycle(traj: JointTrajectory) -> JointTrajectory:
-    """The lap followed by the same lap backwards (q(T - t), -q'(T - t), q''(T - t)); starts and ends equal."""
-    rev = slice(-2, None, -1)
-    q = np.concatenate([traj.q, traj.q[rev]])
-    qd = np.concatenate([traj.qd, -traj.qd[rev]])
-    qdd = np.concatenate([traj.qdd, traj.qdd[rev]])
-    pos = np.concatenate([traj.position, traj.position[rev]])
-    rot = np.concatenate([traj.rotation, traj.rotation[rev]])
-    m = q.shape[0]
-    return JointTrajectory(traj.dt, np.arange(m) * traj.dt, q, qd, qdd, pos, rot)
 
 
 def inside_work_point(cell: RobotCell, start: tuple[float, float], goal: tuple[float, float], depth: float) -> tuple:
@@ -509,8 +498,7 @@ def zone_cell(robot, cycle: JointTrajectory, d_prot: float, foot_radius: float =
     offsets = np.append(np.arange(lo, hi, math.radians(3.0)), hi)
     base = cycle.q[::40]
     qs = np.concatenate([base + np.outer(np.ones(len(base)), [o, 0.0, 0.0, 0.0, 0.0, 0.0]) for o in offsets])
-    cell = build_cell(robot, qs, work_margin=WORK_MARGIN, sectors=SECTORS, sector_radius=SECTOR_RADIUS,
-                      sector_start=-math.pi / SECTORS)
+    cell = build_cell(robot, qs, work_margin=WORK_MARGIN, sectors=SECTORS, sector_radius=SECTOR_RADIUS)
     layout = ZoneLayout(cell.sectors(), (Station('A', 0.0), Station('B', math.radians(STATION_B_DEG))),
                         SECTOR_RADIUS, d_prot + WORK_MARGIN + foot_radius, (lo, hi), arm_half_width(robot, cycle.q[::20]))
     return cell, layout

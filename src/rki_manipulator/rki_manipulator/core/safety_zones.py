@@ -472,12 +472,17 @@ class SafeJob:
         traj.validate(self.robot)
         return TimeScaledTrajectory(traj, self.limits, s0=0.0)
 
-    def _start_move(self, mode: JobMode, offset_to: float, station: Optional[Station]) -> None:
+    def _start_move(self, mode: JobMode, offset_to: float, station: Optional[Station],
+                    checked: Optional[frozenset] = None) -> None:
+        """Plan and start a rotation; ``checked``: the occupied sectors the caller just found it clear of."""
         self.move = self._plan_rotation(offset_to)
         self.mode = mode
         self._move_to = float(offset_to)
         self._move_station = station
-        self._move_ok_key = None
+        if checked is None:
+            self._move_ok_key = None
+        else:   # what _move_target would check again in this very step
+            self._move_ok_key, self._move_ok, self._move_why = (checked,), True, ''
         if mode is JobMode.TRANSFER:
             self.transfers += 1
             self._retreated = False
@@ -544,7 +549,7 @@ class SafeJob:
                 if not ok:
                     refusals.append(f'to station {cand.name}: {why}')
                     continue
-                self._start_move(JobMode.TRANSFER, cand.offset, cand)
+                self._start_move(JobMode.TRANSFER, cand.offset, cand, checked=occ)
                 return JobStatus(Reaction.WORK_DISTANT, JobMode.TRANSFER, '', cand.name, 1.0,
                                  f'person in sectors {where} near {here or "the arm"}: turning away to station '
                                  f'{cand.name} to work there')
@@ -566,7 +571,7 @@ class SafeJob:
                 if g_end > g_now + 1e-9 and (best is None or g_end > best[1]):
                     best = (direction * angle, g_end)
             if best is not None:
-                self._start_move(JobMode.AVOID, self.offset + best[0], None)
+                self._start_move(JobMode.AVOID, self.offset + best[0], None, checked=occ)
                 return JobStatus(Reaction.AVOID, JobMode.AVOID, '', '', 1.0,
                                  f'person in sectors {where} within {lay.distance_bound(g_now):.2f} m of the arm: '
                                  f'turning {math.degrees(best[0]):+.0f} deg away (to >= {lay.distance_bound(best[1]):.2f} m)'

@@ -323,6 +323,18 @@ class Timing:
     sdd: np.ndarray
 
 
+def closed_cycle(traj: JointTrajectory) -> JointTrajectory:
+    """The trajectory followed by itself backwards (q(T - t), -q'(T - t), q''(T - t)): a cycle whose start
+    and end agree (the Cartesian samples, if any, are mirrored the same way)."""
+    rev = slice(-2, None, -1)
+    q = np.concatenate([traj.q, traj.q[rev]])
+    qd = np.concatenate([traj.qd, -traj.qd[rev]])
+    qdd = np.concatenate([traj.qdd, traj.qdd[rev]])
+    pos = None if traj.position is None else np.concatenate([traj.position, traj.position[rev]])
+    rot = None if traj.rotation is None else np.concatenate([traj.rotation, traj.rotation[rev]])
+    return JointTrajectory(traj.dt, np.arange(q.shape[0]) * traj.dt, q, qd, qdd, pos, rot)
+
+
 def smooth_timing(length: float, speed: float, acceleration: float, dt: float = 1e-3,
                   dwell: float = 0.0) -> Timing:
     """Rest-to-rest timing: quintic velocity blend to the cruise speed, cruise, blend to rest.
@@ -359,26 +371,22 @@ def smooth_timing(length: float, speed: float, acceleration: float, dt: float = 
     total = 2.0 * ta + tc
     m = int(math.ceil((total + 2.0 * dwell) / dt - 1e-9)) + 1
     t = np.arange(m) * dt - dwell
-    s = np.empty(m)
-    sd = np.empty(m)
-    sdd = np.empty(m)
-    for k, tk in enumerate(t):
-        if tk <= 0.0:
-            s[k], sd[k], sdd[k] = 0.0, 0.0, 0.0
-        elif tk < ta:
-            tau = tk / ta
-            s[k] = v * ta * tau ** 4 * (2.5 - 3.0 * tau + tau ** 2)
-            sd[k] = v * tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
-            sdd[k] = v / ta * 30.0 * tau ** 2 * (1.0 - tau) ** 2
-        elif tk <= ta + tc:
-            s[k], sd[k], sdd[k] = 0.5 * v * ta + v * (tk - ta), v, 0.0
-        elif tk < total:
-            tau = (total - tk) / ta
-            s[k] = length - v * ta * tau ** 4 * (2.5 - 3.0 * tau + tau ** 2)
-            sd[k] = v * tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
-            sdd[k] = -v / ta * 30.0 * tau ** 2 * (1.0 - tau) ** 2
-        else:
-            s[k], sd[k], sdd[k] = length, 0.0, 0.0
+    s = np.where(t >= total, length, 0.0)       # before the start: 0; after the end: at rest at L
+    sd = np.zeros(m)
+    sdd = np.zeros(m)
+    up = (t > 0.0) & (t < ta)
+    tau = t[up] / ta
+    s[up] = v * ta * tau ** 4 * (2.5 - 3.0 * tau + tau ** 2)
+    sd[up] = v * tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
+    sdd[up] = v / ta * 30.0 * tau ** 2 * (1.0 - tau) ** 2
+    cruise = (t >= ta) & (t <= ta + tc)
+    s[cruise] = 0.5 * v * ta + v * (t[cruise] - ta)
+    sd[cruise] = v
+    down = (t > ta + tc) & (t < total)
+    tau = (total - t[down]) / ta
+    s[down] = length - v * ta * tau ** 4 * (2.5 - 3.0 * tau + tau ** 2)
+    sd[down] = v * tau ** 3 * (10.0 - 15.0 * tau + 6.0 * tau ** 2)
+    sdd[down] = -v / ta * 30.0 * tau ** 2 * (1.0 - tau) ** 2
     return Timing(dt, s, sd, sdd)
 
 

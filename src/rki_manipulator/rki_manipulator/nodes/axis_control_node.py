@@ -29,7 +29,7 @@ come with the state (``occupied_sectors``, ``located``: safety_node with
 means stop and hold. A missing or stale state, a NaN joint state or a controller fault stop
 the job too. What the job does (station, mode, reaction, reason) is
 published on ``safe_job_state`` (std_msgs/String, JSON) at every change and
-logged.
+once a second, and each change is logged.
 """
 from __future__ import annotations
 
@@ -52,8 +52,7 @@ from rki_manipulator.core.model import load_robot
 from rki_manipulator.core.safety import Reaction, TimeScaledTrajectory
 from rki_manipulator.core.safety import SafetyState as CoreSafetyState
 from rki_manipulator.core.safety_zones import JobMode, SafeJob, ZoneLayout
-from rki_manipulator.core.trajectory import JointReference
-from rki_manipulator.core.trajectory import JointTrajectory as CoreTrajectory
+from rki_manipulator.core.trajectory import JointReference, closed_cycle
 from rki_manipulator.nodes.safety_node import REACTIONS as SAFETY_REACTIONS
 from rki_manipulator.nodes.trajectory_node import LATCHED
 from rki_manipulator.ros_params import Param, declare_all
@@ -102,13 +101,6 @@ STATE_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE)
 
 #: rki_msgs/SafetyState reactions -> core reactions (the inverse of safety_node's table).
 REACTIONS = {msg: core for core, msg in SAFETY_REACTIONS.items()}
-def closed_cycle(traj: CoreTrajectory) -> CoreTrajectory:
-    """The trajectory followed by itself backwards (q(T - t), -q'(T - t), q''(T - t)): a cycle."""
-    rev = slice(-2, None, -1)
-    q = np.concatenate([traj.q, traj.q[rev]])
-    qd = np.concatenate([traj.qd, -traj.qd[rev]])
-    qdd = np.concatenate([traj.qdd, traj.qdd[rev]])
-    return CoreTrajectory(traj.dt, np.arange(q.shape[0]) * traj.dt, q, qd, qdd)
 
 
 def job_safety_state(msg: SafetyState, t: float) -> CoreSafetyState:
@@ -125,8 +117,8 @@ def stop_state(t: float, why: str) -> CoreSafetyState:
     return CoreSafetyState(t, 3, 3, Reaction.PROTECTIVE_STOP, 0.0, False, (), (), (), why, (), False)
 
 
-def start_time(msg: JointTrajectory) -> float:
-    """When a trajectory starts [s]: its header.stamp, or at once (0) if that is zero."""
+def stamp_s(msg) -> float:
+    """A message's header.stamp [s] (for a trajectory: when it starts; 0 = at once)."""
     return msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
 
 
@@ -184,37 +176,33 @@ class AxisControlNode(Node):
     def _on_safety(self, msg: SafetyState) -> None:
         self.safety = msg
         if self.layout is not None:
-            self.job_input = job_safety_state(msg, msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9)
+            self.job_input = job_safety_state(msg, stamp_s(msg))
 
-    def _job_state(self, t: float) -> CoreSafetyState:
-        """The SafeJob input in effect at t: the newest safety state, or a stop if it is missing or stale."""
-        s = self.safety
-        if s is None or self.job_input is None:
-            why = "no safety state received"
-        elif t - (s.header.stamp.sec + s.header.stamp.nanosec * 1e-9) > self.params["safety_timeout"]:
-            why = "safety state is stale"
-        else:
-            self.safety_stop_reason = ""
-            return self.job_input
-        if why != self.safety_stop_reason:
-            self.get_logger().error(f"{why}: braking the job to standstill")
-            self.safety_stop_reason = why
-        return stop_state(t, f"{why}: position unknown, controlled stop")
-
-    def _override(self, t: float) -> tuple[float, bool]:
-        """Speed override target and NOT-AUS flag in effect at t (a missing or stale state stops)."""
+    def _safety_problem(self, t: float, what: str) -> str:
+        """Why the safety state cannot be used at t ("" if it can); logs each new reason once."""
         s = self.safety
         if s is None:
             why = "no safety state received"
-        elif t - (s.header.stamp.sec + s.header.stamp.nanosec * 1e-9) > self.params["safety_timeout"]:
+        elif t - stamp_s(s) > self.params["safety_timeout"]:
             why = "safety state is stale"
         else:
-            self.safety_stop_reason = ""
-            return float(min(max(s.speed_override, 0.0), 1.0)), bool(s.emergency_stop)
-        if why != self.safety_stop_reason:
-            self.get_logger().error(f"{why}: braking to standstill")
-            self.safety_stop_reason = why
-        return 0.0, False
+            why = ""
+        if why and why != self.safety_stop_reason:
+            self.get_logger().error(f"{why}: braking {what} to standstill")
+        self.safety_stop_reason = why
+        return why
+
+    def _job_state(self, t: float) -> CoreSafetyState:
+        """The SafeJob input in effect at t: the newest safety state, or a stop if it is missing or stale."""
+        why = self._safety_problem(t, "the job")
+        return stop_state(t, f"{why}: position unknown, controlled stop") if why else self.job_input
+
+    def _override(self, t: float) -> tuple[float, bool]:
+        """Speed override target and NOT-AUS flag in effect at t (a missing or stale state stops)."""
+        if self._safety_problem(t, "the arm"):
+            return 0.0, False
+        s = self.safety
+        return float(min(max(s.speed_override, 0.0), 1.0)), bool(s.emergency_stop)
 
     def _on_trajectory(self, msg: JointTrajectory) -> None:
         self.pending = msg  # taken over at the first joint state at or after header.stamp
@@ -226,12 +214,10 @@ class AxisControlNode(Node):
         except RkiError as exc:
             self.get_logger().error(f"trajectory refused: {exc}")
             return
-        gap = float(np.max(np.abs(traj.q[0] - q)))
-        if gap > self.params["start_tolerance"]:
-            self.get_logger().error(f"trajectory refused: it starts {gap:.4f} rad away from the arm's position "
-                                    f"(start_tolerance {self.params['start_tolerance']} rad)")
-            return
-        if self.layout is not None:
+        if self.layout is None:
+            if self._far_start(traj.q[0], q, "trajectory"):
+                return
+        else:
             try:
                 cycle = closed_cycle(traj) if self.params["job_cycle"] == "reverse" else traj
                 job = SafeJob(self.robot, cycle, self.layout, reduced_override=self.params["distant_override"],
@@ -242,13 +228,10 @@ class AxisControlNode(Node):
             except RkiError as exc:
                 self.get_logger().error(f"job refused: {exc}")
                 return
-            gap = float(np.max(np.abs(job.reference().q - q)))
-            if gap > self.params["start_tolerance"]:
-                self.get_logger().error(f"job refused: it starts {gap:.4f} rad away from the arm's position "
-                                        f"(start_tolerance {self.params['start_tolerance']} rad)")
+            if self._far_start(job.reference().q, q, "job"):   # the job at its home station
                 return
             self.controller.reset()
-            self.trajectory, self.t_start, self.job, self.job_key = traj, t, job, None
+            self.job, self.job_key = job, None
             self.get_logger().info(f"job of {cycle.duration:.2f} s per cycle started at t = {t:.3f} s at station "
                                    f"{job.home.name}")
             return
@@ -258,15 +241,24 @@ class AxisControlNode(Node):
             self.scaled = TimeScaledTrajectory(traj)
         self.get_logger().info(f"trajectory of {traj.duration:.2f} s started at t = {t:.3f} s")
 
+    def _far_start(self, start: np.ndarray, q: np.ndarray, what: str) -> bool:
+        """True (and logged) if ``start`` is farther than start_tolerance from the arm's position q."""
+        gap = float(np.max(np.abs(start - q)))
+        if gap <= self.params["start_tolerance"]:
+            return False
+        self.get_logger().error(f"{what} refused: it starts {gap:.4f} rad away from the arm's position "
+                                f"(start_tolerance {self.params['start_tolerance']} rad)")
+        return True
+
     def _on_joint_states(self, msg: JointState) -> None:
-        t = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
+        t = stamp_s(msg)
         q = np.asarray(msg.position, dtype=float)
         qd = np.asarray(msg.velocity, dtype=float)
         if q.shape != (self.robot.dof,) or qd.shape != (self.robot.dof,):
             self.get_logger().error(f"joint_states needs {self.robot.dof} positions and velocities; ignored",
                                     throttle_duration_sec=1.0)
             return
-        if self.pending is not None and np.all(np.isfinite(q)) and t >= start_time(self.pending):
+        if self.pending is not None and np.all(np.isfinite(q)) and t >= stamp_s(self.pending):
             self._take_pending(t, q)
         if self.job is not None:
             ref = self._step_job(t, q, qd)

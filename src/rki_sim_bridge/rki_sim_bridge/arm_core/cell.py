@@ -540,7 +540,7 @@ def working_area(robot: RobotModel, qs: np.ndarray, margin: float = 0.5, stride:
 def build_cell(robot: RobotModel, work_qs: np.ndarray, clearance: float = 0.5, opening: tuple[float, float] = (0.9, 2.1),
                outer_depth: float = 1.2, work_margin: float = 0.3, guard_margin: float = 0.8,
                sensor_period: float = 0.005, sectors: int = 0, sector_radius: float = 1.6,
-               sector_start: float = -math.pi / 8.0) -> RobotCell:
+               sector_start: Optional[float] = None) -> RobotCell:
     """The lecture's cell around a robot: square fence beyond the full motion area, opening in the -y wall.
 
     Layout (floor plane, base at the origin)::
@@ -579,7 +579,8 @@ within the core are left out.
         sensor_period: Sampling period of the sensors [s].
         sectors: Number of angular sectors of the working-area mat (0: one mat 'mat_work').
         sector_radius: Radius of the core mat about the base axis [m].
-        sector_start: Azimuth of the first sector's clockwise edge [rad].
+        sector_start: Azimuth of the first sector's clockwise edge [rad]; default -pi / n, so that
+            the first sector is centred on azimuth 0.
 
     Returns:
         The cell.
@@ -592,6 +593,8 @@ within the core are left out.
         raise InvalidInput('build_cell: clearance, work_margin, guard_margin must be >= 0 and outer_depth > 0 [m]')
     if not (isinstance(sectors, (int, np.integer)) and (sectors == 0 or sectors >= 3)):
         raise InvalidInput(f'build_cell: sectors must be 0 (one working-area mat) or >= 3, got {sectors!r}')
+    if sector_start is None:
+        sector_start = -math.pi / sectors if sectors else 0.0
     if sectors and not (math.isfinite(sector_radius) and sector_radius > 0.0 and math.isfinite(sector_start)):
         raise InvalidInput(f'build_cell: sector_radius must be finite and > 0 [m], got {sector_radius!r}')
     r = reach_radius(robot)

@@ -82,8 +82,7 @@ class CellSimNode(Node):
             qs = np.concatenate([job.q[::40] + np.outer(np.ones(len(job.q[::40])), [o, 0, 0, 0, 0, 0])
                                  for o in offsets])
         n = int(p["sectors"])
-        self.cell = build_cell(robot, qs, sectors=n, sector_radius=p["sector_radius"],
-                               sector_start=-math.pi / n if n else 0.0)
+        self.cell = build_cell(robot, qs, sectors=n, sector_radius=p["sector_radius"])
         if n:
             self.get_logger().info("sector mats (name: azimuth span [deg]): " + ", ".join(
                 f"{s.name}: [{math.degrees(s.lo):.1f}, {math.degrees(s.hi):.1f}]" for s in self.cell.sectors()))
