@@ -104,10 +104,10 @@ TRACK_SIM = TrackingConfig()
 # the range noise (0.1 let niche points join the wall line of the same scan).
 TRACK_REAL = TrackingConfig(eps_max=2.5e-3, point_max=0.06, min_points=5, min_length=0.15,
                             gap_abs=0.3, gap_rel=0.15)
-# Fusion by moments (least squares through both lines' points) instead of the lecture's construction,
-# observation counts from the scans' points (LineMap.add_scan; evidence_points = about the real tracker's
-# min_points), and pruning by evidence: a line seen once is removed if a later scan saw through it.
-MATCH = MatchConfig(evidence_points=5)   # the node's defaults: the lecture's fusion
+# line_map_node's defaults: the lecture's fusion, observation counts from the scans' points (LineMap.add_scan;
+# evidence_points 5, about the real tracker's min_points), and pruning by evidence: a line seen once is removed
+# if a later scan saw through it. MatchConfig(fusion="moments") is the node's fusion:=moments (see the docstring).
+MATCH = MatchConfig()
 PRUNE = {"min_count": 2, "max_misses": 0}
 LINE_LIKE = {"window": 5, "rms_m": 0.03, "gap_abs_m": 0.3, "gap_rel": 0.05}
 
@@ -465,9 +465,8 @@ def run_real():
     before = len(lmap)
     all_lines = lmap.array()
     count_pruned = lmap.array(PRUNE["min_count"])
-    once = [m for m in lmap.lines if m.count < PRUNE["min_count"]]
-    pruned_lines = np.array([m.segment.as_array() for m in once
-                             if m.misses > PRUNE["max_misses"]]).reshape(-1, 4)
+    kept = {id(m) for m in lmap.kept(**PRUNE)}
+    pruned_lines = np.array([m.segment.as_array() for m in lmap.lines if id(m) not in kept]).reshape(-1, 4)
     lmap.prune(**PRUNE)
     runtime = time.perf_counter() - t
     lines = lmap.array()

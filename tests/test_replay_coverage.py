@@ -82,7 +82,7 @@ def replay_cores(bag) -> tuple[list[np.ndarray], CoverageRun, list[tuple[int, in
             history.add(stamp_ns(m) * 1e-9, pose.position.x, pose.position.y, yaw_of(pose))
     start = (pose.position.x, pose.position.y)
     grid.start_cell(start)   # the recorded start lies in a FREE cell (else the node would move it)
-    run = CoverageRun(bag["region"], "henrich_graf", grid, pmap, henrich_graf.plan(grid, start), start, True,
+    run = CoverageRun(bag["region"], grid, pmap, henrich_graf.plan(grid, start), start,
                       RunConfig(reach_tolerance=DEFAULTS["reach_tolerance"],
                                 waypoint_margin=RECORDED["waypoint_margin"], max_replans=DEFAULTS["max_replans"]))
     paths, covered = [run.waypoints.copy()], []

@@ -45,6 +45,7 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
     """
     rclpy.init(args=args if args is not None else sys.argv, signal_handler_options=SignalHandlerOptions.NO)
     stop = []
+    node = None   # before the handlers: a signal during start-up may ask for the grace
 
     def grace() -> float:   # a node whose stop does real work (closing a bag) may ask for longer
         return float(getattr(node, "stop_grace_s", STOP_GRACE_S))
@@ -57,7 +58,6 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         signal.signal(sig, request_stop)
     # `kill -USR1 <pid>` prints every thread's stack (the launcher does so before it escalates).
     faulthandler.register(signal.SIGUSR1, all_threads=True)
-    node = None
     executor = EventsExecutor()
     code = 0
     try:
@@ -65,11 +65,14 @@ def run_node(factory: Callable[[], Node], args: list[str] | None = None) -> int:
         executor.add_node(node)
         if getattr(node, "spin_in_batches", False):
             never = Future()
-            while rclpy.ok() and not stop and getattr(node, "exit_code", None) is None:
+
+            def spin() -> None:
                 executor.spin_until_future_complete(never, timeout_sec=0.1)
         else:
-            while rclpy.ok() and not stop and getattr(node, "exit_code", None) is None:
+            def spin() -> None:
                 executor.spin_once(timeout_sec=0.1)
+        while rclpy.ok() and not stop and getattr(node, "exit_code", None) is None:
+            spin()
         code = int(getattr(node, "exit_code", None) or 0)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass

@@ -12,6 +12,7 @@ from geometry_msgs.msg import Point, Pose
 from rki_msgs.msg import (MapPolygon, PolygonMap, SemanticFact, TopoEdge as TopoEdgeMsg, TopoGraph,
                           TopoNode as TopoNodeMsg)
 
+from rki_mobile.core.errors import InvalidInput
 from rki_mobile.core.planning.polygon_map import points_in_polygon
 from rki_mobile.core.topology import Fact, TopoEdge, TopologicalMap, TopoNode
 
@@ -103,13 +104,13 @@ def floor_geometry(msg: PolygonMap) -> dict[int, tuple[list, list]]:
     Obstacles are passed on as they are (a degenerate one is the consumer's to refuse).
 
     Raises:
-        ValueError: a polygon has a non-finite vertex (the message names it).
+        InvalidInput: a polygon has a non-finite vertex (the message names it).
     """
     geometry: dict[int, tuple[list, list]] = {}
     for poly in msg.polygons:
         pts = [(v.x, v.y) for v in poly.vertices]
         if not all(math.isfinite(c) for v in pts for c in v):
-            raise ValueError(f"polygon '{poly.name}' has non-finite vertices")
+            raise InvalidInput(f"polygon '{poly.name}' of the world map has non-finite vertices")
         walls, obstacles = geometry.setdefault(int(poly.floor), ([], []))
         if poly.kind == MapPolygon.KIND_WALL:
             walls.extend(polygon_segments(poly))

@@ -19,7 +19,7 @@ def room_run(config=RunConfig()):
     pmap = PolygonMap.create((0, 0, 3, 2))
     grid = build_grid(pmap, ROOM, S, R)
     start = (0.25, 0.25)
-    return CoverageRun("room", "henrich_graf", grid, pmap, hg.plan(grid, start), start, True, config)
+    return CoverageRun("room", grid, pmap, hg.plan(grid, start), start, config)
 
 
 def ray_scan(world: PolygonMap, x: float, y: float) -> np.ndarray:

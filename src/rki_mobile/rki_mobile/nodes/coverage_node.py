@@ -33,7 +33,7 @@ from geometry_msgs.msg import PoseStamped, PoseWithCovarianceStamped
 from nav_msgs.msg import Path
 from rclpy.node import Node
 from rclpy.qos import qos_profile_sensor_data
-from rki_msgs.msg import AvoidanceState, CoverageProgress, MapPolygon, PolygonMap as PolygonMapMsg
+from rki_msgs.msg import AvoidanceState, CoverageProgress, PolygonMap as PolygonMapMsg
 from rki_msgs.srv import PlanCoverage
 from sensor_msgs.msg import LaserScan
 from std_msgs.msg import Int32
@@ -232,7 +232,7 @@ class CoverageNode(Node):
             return
         self.pose = (x, y, yaw)
         self.t_pose = msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9
-        self.history.add(msg.header.stamp.sec + msg.header.stamp.nanosec * 1e-9, x, y, yaw)
+        self.history.add(self.t_pose, x, y, yaw)
         run = self.run
         if run is not None and run.on_pose(x, y):
             n, c = int(np.count_nonzero(run.target)), run.counts()["covered"]
@@ -297,7 +297,7 @@ class CoverageNode(Node):
             return refuse(res.ERROR_START_BLOCKED, str(exc))
         except RkiError as exc:
             return refuse(res.ERROR_INVALID_INPUT, str(exc))
-        self.run = run = CoverageRun(req.region, method, grid, pmap, plan, start, bool(req.known_map),
+        self.run = run = CoverageRun(req.region, grid, pmap, plan, start,
                                      RunConfig(reach_tolerance=p["reach_tolerance"],
                                                waypoint_margin=p["waypoint_margin"], max_replans=p["max_replans"]))
         m, unreachable = run.metrics, run.unreachable

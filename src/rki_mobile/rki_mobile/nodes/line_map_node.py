@@ -2,8 +2,9 @@
 
 Every scan is placed in the map frame with the robot's pose at the scan's
 stamp (interpolated in the ``pose`` history of fusion_node, plus the laser's
-mount; a scan waits for the first pose after its stamp, at most
-``max_pose_gap`` of wall time, so that live runs and replays place it alike), its lines are extracted with the lecture's line tracking (fit
+mount; a scan waits for the first pose after its stamp, about ``max_pose_gap``
+of wall time at most, so that live runs and replays place it alike), its lines
+are extracted with the lecture's line tracking (fit
 a x + b y = c through the new point and the n - 1 before it with the
 lecture's sums, close the line when the error ε exceeds the threshold) or with
 split-and-merge, published per scan on ``scan_lines``, and inserted into the
@@ -13,7 +14,8 @@ overlap and angle and distance are within tolerance, by the lecture's
 construction with the feet B, B' and the midpoints C, C'; otherwise it is
 added. Lines carry their observation count; ``line_map`` (transient local)
 and the RViz/Foxglove markers on ``line_map_markers`` hold the lines seen at
-least ``min_observations`` times. The core is ``rki_mobile.core.lines``; the
+least ``min_observations`` times, and those seen fewer times that at most
+``max_misses`` later scans saw through. The core is ``rki_mobile.core.lines``; the
 per-scan pipeline and W per floor are its ``LineMapBuilder``.
 
 The topological world model from the line map (lecture 2.3): with the
@@ -80,8 +82,9 @@ PARAMS = [
     Param("laser_mount", [0.0, 0.0, 0.0], "Laser position and yaw in base_link [m, m, rad].", read_only=True),
     Param("max_pose_sigma", 0.1, "Scans are only integrated while the pose's position std is below this [m].",
           1e-4, 100.0, read_only=True),
-    Param("max_pose_gap", 0.1, "Largest time between a scan and the nearest pose to interpolate from, and the "
-          "longest (wall-clock) wait of a scan for the first pose after its stamp [s].", 1e-3,
+    Param("max_pose_gap", 0.1, "Largest time between a scan and the nearest pose to interpolate from, and about "
+          "the longest (wall-clock) wait of a scan for the first pose after its stamp (checked every half gap) "
+          "[s].", 1e-3,
           10.0, read_only=True),
     Param("scan_stride", 1, "Integrate every n-th scan [1].", 1, 1000, read_only=True),
     Param("publish_rate", 1.0, "Rate of line_map and line_map_markers [Hz].", 0.01, 100.0, read_only=True),
@@ -153,7 +156,7 @@ class LineMapNode(Node):
             self.create_subscription(PolygonMap, "world_map", self._on_world_map, GRAPH_QOS)
             self.create_timer(p["topology_period"], self._publish_topology)
         self.create_timer(10.0, self._log_counts)
-        self.create_timer(0.5 * p["max_pose_gap"], self._flush_stale)
+        self.create_timer(max(0.5 * p["max_pose_gap"], 0.01), self._flush_stale)   # a wait ends within 1.5 gaps
 
     # ------------------------------------------------------------------ inputs
     def _on_floor(self, msg: Int32) -> None:

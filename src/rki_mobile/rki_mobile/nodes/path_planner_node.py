@@ -49,12 +49,8 @@ def maps_from_polygon_msg(msg: PolygonMapMsg) -> dict[int, PolygonMap]:
     Raises:
         InvalidInput: A degenerate or self-intersecting polygon (named).
     """
-    try:
-        floors = floor_geometry(msg)
-    except ValueError as exc:
-        raise InvalidInput(f"world_map: {exc}") from exc
     out = {}
-    for floor, (walls, obstacles) in floors.items():
+    for floor, (walls, obstacles) in floor_geometry(msg).items():
         if not walls and not obstacles:
             continue
         pts = np.array([c for w in walls for c in (w[:2], w[2:])] + [c for o in obstacles for c in o])

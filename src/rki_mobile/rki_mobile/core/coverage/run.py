@@ -85,18 +85,16 @@ class CoverageRun:
 
     Args:
         region: Name of the region covered.
-        method: Planner name (``henrich_graf`` or ``boustrophedon``), for reports.
         grid: The footprint grid the plan was made on.
         pmap: The room's polygon map the grid was built from (walls, known obstacles).
         plan: The cell plan.
         start: Start point of the plan [m].
-        known: Whether the map's obstacles were known (False: only walls).
         config: Run parameters.
     """
 
-    def __init__(self, region: str, method: str, grid: CoverageGrid, pmap: PolygonMap, plan: CoveragePlan,
-                 start: tuple[float, float], known: bool = True, config: RunConfig = RunConfig()) -> None:
-        self.region, self.method, self.known, self.config = region, method, bool(known), config
+    def __init__(self, region: str, grid: CoverageGrid, pmap: PolygonMap, plan: CoveragePlan,
+                 start: tuple[float, float], config: RunConfig = RunConfig()) -> None:
+        self.region, self.config = region, config
         self.grid, self.pmap, self.plan = grid, pmap, plan
         self.target = reachable(grid, grid.start_cell(start))
         self.metrics: CoverageMetrics = evaluate(plan, self.target)
@@ -111,19 +109,15 @@ class CoverageRun:
         self.discovered = 0
         self.centres = grid.centres()
         self.found_points: set[tuple[int, int]] = set()
-        self.waypoints = np.zeros((0, 2))
-        self.next = 1          # first waypoint not yet passed
-        self.drive_index = 1   # waypoint a direct drive heads for
-        self.set_plan(plan)
+        self.set_plan(plan)    # waypoints; next (first not yet passed) and drive_index (a direct drive's) = 1
 
     # ------------------------------------------------------------------ plan
-    def set_plan(self, plan: CoveragePlan) -> np.ndarray:
-        """Take ``plan`` and return its driving waypoints (corner fills, kept off walls and found obstacles)."""
+    def set_plan(self, plan: CoveragePlan) -> None:
+        """Take ``plan``: its driving waypoints (corner fills, kept off walls and found obstacles) from the first."""
         self.plan = plan
         pts = plan_waypoints(plan, self.pmap, margin=self.config.waypoint_margin)
         pts = self._keep_off_found(pts, self.grid.robot_radius + self.config.waypoint_margin)
         self.waypoints, self.next, self.drive_index = pts, 1, 1
-        return pts
 
     def _keep_off_found(self, pts: np.ndarray, need: float) -> np.ndarray:
         """Push waypoints to ``need`` [m] from the obstacle points found in the scans (not in the map)."""

@@ -416,12 +416,11 @@ class LineMap:
 
     def segments(self, min_count: int = 1, max_misses: int | None = None) -> list[LineSegment]:
         """Segments of the lines that :meth:`prune` with these arguments would keep."""
-        return [m.segment for m in self._lines if _kept(m, min_count, None, max_misses)]
+        return [m.segment for m in self.kept(min_count, max_misses)]
 
     def array(self, min_count: int = 1, max_misses: int | None = None) -> np.ndarray:
         """Endpoints of the lines that :meth:`prune` with these arguments would keep, shape (S, 4) [m]."""
-        return np.array([m.segment.as_array() for m in self._lines
-                         if _kept(m, min_count, None, max_misses)]).reshape(-1, 4)
+        return np.array([m.segment.as_array() for m in self.kept(min_count, max_misses)]).reshape(-1, 4)
 
     def add(self, seg: LineSegment, count: int = 1) -> str:
         """Insert a new line m_j: fuse it with matching lines of W or add it.

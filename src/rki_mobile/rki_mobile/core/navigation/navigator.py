@@ -765,7 +765,7 @@ class Navigator:
         st = AvoidanceState(float(now), mode, zone, float(d), float(bearing), float(lam), float(vb),
                             float(wb), float(vh), float(wh), float(v), float(w), blocked,
                             float(stalled), announcement, self._replan, reason, float(progress),
-                            float(cross), self._step_source if math.isfinite(d) else "")
+                            float(cross), self._step_source)
         self.last_state = st
         return st
 
