@@ -28,7 +28,7 @@ from rki_manipulator.conversions import trajectory_from_msg
 from rki_manipulator.core.control import make_controller
 from rki_manipulator.core.model import load_robot
 from rki_manipulator.core.trajectory import JointReference
-from rki_manipulator.nodes.axis_control_node import AxisControlNode, start_time
+from rki_manipulator.nodes.axis_control_node import AxisControlNode, stamp_s
 from rki_manipulator.nodes.trajectory_node import LATCHED
 
 pytestmark = pytest.mark.ros
@@ -38,7 +38,7 @@ DESIGN_Q = np.radians([0.0, 20.0, 10.0, 0.0, 60.0, 0.0])
 
 def pair(states, commands, traj, offset):
     """Events from the trajectory's start on, state i answered by command i + offset."""
-    t_start = start_time(traj)
+    t_start = stamp_s(traj)
     first = next(i for i, m in enumerate(states) if m.header.stamp.sec + m.header.stamp.nanosec * 1e-9 >= t_start)
     last = min(len(states), len(commands) - offset)
     return [("trajectory", traj, None)] + [("state", states[i], np.asarray(commands[i + offset].data))
@@ -83,7 +83,7 @@ def replay_core(events):
             continue
         t = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
         q, qd = np.asarray(m.position), np.asarray(m.velocity)
-        if pending is not None and t >= start_time(pending):
+        if pending is not None and t >= stamp_s(pending):
             candidate = trajectory_from_msg(pending, robot)
             pending = None
             if np.max(np.abs(candidate.q[0] - q)) <= 0.01:
